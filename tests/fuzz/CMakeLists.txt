@@ -1,0 +1,26 @@
+# Fuzz targets: tests/fuzz/fuzz_<name>.cpp defines LLVMFuzzerTestOneInput.
+#  - With IMUPOSE_BUILD_FUZZERS=ON and clang: real libFuzzer binaries (-fsanitize=fuzzer,address,undefined).
+#  - Always: the same entry point linked with corpus_driver.cpp and run by ctest over every file in
+#    tests/fuzz/corpus/<name>/ (hand-made corrupt inputs), so CI exercises the corpus with gcc too.
+file(GLOB fuzzers CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp")
+foreach(src IN LISTS fuzzers)
+  get_filename_component(name "${src}" NAME_WE)
+  string(REGEX REPLACE "^fuzz_" "" short "${name}")
+  file(STRINGS "${src}" libs_line REGEX "^// fuzz-libs:")
+  set(libs "")
+  if(libs_line)
+    string(REPLACE "// fuzz-libs:" "" libs "${libs_line}")
+    separate_arguments(libs)
+  endif()
+  add_executable(${name}_corpus "${src}" corpus_driver.cpp)
+  target_link_libraries(${name}_corpus PRIVATE imupose::imupose ${libs})
+  imupose_set_warnings(${name}_corpus)
+  add_test(NAME ${name}_corpus COMMAND ${name}_corpus "${CMAKE_CURRENT_SOURCE_DIR}/corpus/${short}")
+  set_tests_properties(${name}_corpus PROPERTIES LABELS "unit;fuzz")
+  if(IMUPOSE_BUILD_FUZZERS AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    add_executable(${name} "${src}")
+    target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined -g -O1)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_libraries(${name} PRIVATE imupose::imupose ${libs})
+  endif()
+endforeach()
