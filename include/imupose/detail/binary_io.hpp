@@ -64,10 +64,12 @@ class ByteWriter {
   }
   /// Overwrites 4 bytes at `offset` (for sizes/checksums known only later).
   void patch_u32(std::size_t offset, std::uint32_t v) {
-    for (int i = 0; i < 4; ++i) bytes_.at(offset + static_cast<std::size_t>(i)) = static_cast<std::uint8_t>(v >> (8 * i));
+    for (int i = 0; i < 4; ++i)
+      bytes_.at(offset + static_cast<std::size_t>(i)) = static_cast<std::uint8_t>(v >> (8 * i));
   }
   void patch_u64(std::size_t offset, std::uint64_t v) {
-    for (int i = 0; i < 8; ++i) bytes_.at(offset + static_cast<std::size_t>(i)) = static_cast<std::uint8_t>(v >> (8 * i));
+    for (int i = 0; i < 8; ++i)
+      bytes_.at(offset + static_cast<std::size_t>(i)) = static_cast<std::uint8_t>(v >> (8 * i));
   }
   [[nodiscard]] std::size_t size() const noexcept { return bytes_.size(); }
   [[nodiscard]] const std::vector<std::uint8_t>& bytes() const noexcept { return bytes_; }
@@ -110,7 +112,8 @@ class ByteReader {
   std::string str(std::size_t max_len = 1U << 20U) {
     const std::size_t at = pos_;
     const std::uint32_t n = u32();
-    if (n > max_len) fail_at(at, "string length " + std::to_string(n) + " exceeds limit " + std::to_string(max_len));
+    if (n > max_len)
+      fail_at(at, "string length " + std::to_string(n) + " exceeds limit " + std::to_string(max_len));
     need(n, "string bytes");
     std::string s(reinterpret_cast<const char*>(data_ + pos_), n);
     pos_ += n;
@@ -121,7 +124,8 @@ class ByteReader {
     const std::uint32_t n = u32();
     // Every string takes at least its 4-byte length: reject counts the remaining bytes cannot hold.
     if (n > max_count || static_cast<std::size_t>(n) * 4U > remaining())
-      fail_at(at, "string count " + std::to_string(n) + " impossible for the remaining " + std::to_string(remaining()) + " bytes");
+      fail_at(at, "string count " + std::to_string(n) + " impossible for the remaining " +
+                      std::to_string(remaining()) + " bytes");
     std::vector<std::string> v;
     v.reserve(n);
     for (std::uint32_t i = 0; i < n; ++i) v.push_back(str());
@@ -133,8 +137,8 @@ class ByteReader {
     const std::uint32_t rows = u32();
     const std::uint32_t cols = u32();
     if ((expect_rows >= 0 && rows != expect_rows) || (expect_cols >= 0 && cols != expect_cols))
-      fail_at(at, std::string(what) + " is " + std::to_string(rows) + "x" + std::to_string(cols) + ", expected " +
-                      dim(expect_rows) + "x" + dim(expect_cols));
+      fail_at(at, std::string(what) + " is " + std::to_string(rows) + "x" + std::to_string(cols) +
+                      ", expected " + dim(expect_rows) + "x" + dim(expect_cols));
     const std::uint64_t count = static_cast<std::uint64_t>(rows) * cols;
     if (count > remaining() / 8U)
       fail_at(at, std::string(what) + " " + std::to_string(rows) + "x" + std::to_string(cols) +
@@ -148,7 +152,8 @@ class ByteReader {
     const std::size_t at = pos_;
     const std::uint32_t n = u32();
     if (expect_size >= 0 && n != expect_size)
-      fail_at(at, std::string(what) + " has length " + std::to_string(n) + ", expected " + std::to_string(expect_size));
+      fail_at(at, std::string(what) + " has length " + std::to_string(n) + ", expected " +
+                      std::to_string(expect_size));
     if (n > remaining() / 8U)
       fail_at(at, std::string(what) + " length " + std::to_string(n) + " needs more bytes than remain");
     Eigen::VectorXd v(n);
@@ -174,13 +179,15 @@ class ByteReader {
   static std::string dim(Eigen::Index n) { return n < 0 ? std::string("*") : std::to_string(n); }
   void need(std::size_t n, const char* what) const {
     if (n > remaining())
-      fail(std::string("truncated: ") + what + " need " + std::to_string(n) + " bytes, " + std::to_string(remaining()) + " left");
+      fail(std::string("truncated: ") + what + " need " + std::to_string(n) + " bytes, " +
+           std::to_string(remaining()) + " left");
   }
   template <typename U>
   U get_le(const char* what) {
     need(sizeof(U), what);
     U v = 0;
-    for (std::size_t i = 0; i < sizeof(U); ++i) v = static_cast<U>(v | (static_cast<U>(data_[pos_ + i]) << (8 * i)));
+    for (std::size_t i = 0; i < sizeof(U); ++i)
+      v = static_cast<U>(v | (static_cast<U>(data_[pos_ + i]) << (8 * i)));
     pos_ += sizeof(U);
     return v;
   }

@@ -1,0 +1,215 @@
+#include "csv_table.hpp"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "imupose/error.hpp"
+
+namespace imupose::io {
+namespace {
+
+std::string where(const std::string& path, int line) {
+  return path + ":" + std::to_string(line);
+}
+
+std::string trim(std::string s) {
+  const auto first = s.find_first_not_of(" \t\r");
+  if (first == std::string::npos) return {};
+  const auto last = s.find_last_not_of(" \t\r");
+  return s.substr(first, last - first + 1);
+}
+
+std::vector<std::string> split_cells(const std::string& line, const std::string& path, int line_no) {
+  std::vector<std::string> cells;
+  std::string cell;
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        cell.push_back('"');
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        cell.push_back(c);
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      cells.push_back(trim(cell));
+      cell.clear();
+    } else {
+      cell.push_back(c);
+    }
+  }
+  if (quoted) throw FormatError(where(path, line_no) + ": unterminated quoted cell");
+  cells.push_back(trim(cell));
+  return cells;
+}
+
+}  // namespace
+
+int CsvTable::column(const std::string& name) const {
+  for (std::size_t i = 0; i < header.size(); ++i)
+    if (header[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+CsvTable parse_csv(const std::string& text, const std::string& path) {
+  CsvTable table;
+  table.path = path;
+  std::istringstream in(text);
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (trim(line).empty()) continue;
+    auto cells = split_cells(line, path, line_no);
+    if (table.header.empty()) {
+      std::set<std::string> seen;
+      for (std::size_t c = 0; c < cells.size(); ++c) {
+        if (cells[c].empty())
+          throw FormatError(where(path, line_no) + ": header column " + std::to_string(c + 1) + " is empty");
+        if (!seen.insert(cells[c]).second)
+          throw FormatError(where(path, line_no) + ": duplicate column name '" + cells[c] + "'");
+      }
+      table.header = std::move(cells);
+      continue;
+    }
+    if (cells.size() != table.header.size())
+      throw FormatError(where(path, line_no) + ": expected " + std::to_string(table.header.size()) +
+                        " cells as in the header, found " + std::to_string(cells.size()));
+    table.rows.push_back(std::move(cells));
+    table.line_numbers.push_back(line_no);
+  }
+  if (table.header.empty()) throw FormatError(path + ": empty file, expected a header row");
+  return table;
+}
+
+CsvTable read_csv(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FormatError(path + ": cannot open for reading: " + std::strerror(errno));
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_csv(text.str(), path);
+}
+
+TabularData to_tabular(const CsvTable& table, bool require_targets) {
+  TabularData data;
+  std::vector<int> x_cols;
+  std::vector<int> y_cols;
+  for (std::size_t c = 0; c < table.header.size(); ++c) {
+    const std::string& h = table.header[c];
+    if (h.rfind("x:", 0) == 0) {
+      x_cols.push_back(static_cast<int>(c));
+      data.feature_names.push_back(h.substr(2));
+    } else if (h.rfind("y:", 0) == 0) {
+      y_cols.push_back(static_cast<int>(c));
+      data.target_names.push_back(h.substr(2));
+    }
+  }
+  if (x_cols.empty())
+    throw FormatError(table.path + ":1: no feature columns (expected columns named x:<feature>)");
+  if (require_targets && y_cols.empty())
+    throw FormatError(table.path + ":1: no target columns (expected columns named y:<joint dof>)");
+  const int act_col = table.column("activity");
+  const int seq_col = table.column("sequence");
+  data.has_activity = act_col >= 0;
+  data.has_sequence = seq_col >= 0;
+  const auto n = static_cast<Eigen::Index>(table.rows.size());
+  data.x.resize(n, static_cast<Eigen::Index>(x_cols.size()));
+  data.y.resize(n, static_cast<Eigen::Index>(y_cols.size()));
+  data.activity.resize(table.rows.size());
+  data.sequence.resize(table.rows.size());
+  auto number = [&](std::size_t r, int c) {
+    const std::string& cell = table.rows[r][static_cast<std::size_t>(c)];
+    double v = 0;
+    const char* first = cell.data();
+    const char* last = cell.data() + cell.size();
+    const auto res = std::from_chars(first, last, v);
+    if (cell.empty() || res.ec != std::errc() || res.ptr != last || !std::isfinite(v))
+      throw FormatError(where(table.path, table.line_numbers[r]) + ": column " + std::to_string(c + 1) +
+                        " ('" + table.header[static_cast<std::size_t>(c)] +
+                        "'): expected a finite number, found '" + cell + "'");
+    return v;
+  };
+  for (std::size_t r = 0; r < table.rows.size(); ++r) {
+    const auto ri = static_cast<Eigen::Index>(r);
+    for (std::size_t k = 0; k < x_cols.size(); ++k)
+      data.x(ri, static_cast<Eigen::Index>(k)) = number(r, x_cols[k]);
+    for (std::size_t k = 0; k < y_cols.size(); ++k)
+      data.y(ri, static_cast<Eigen::Index>(k)) = number(r, y_cols[k]);
+    if (act_col >= 0) {
+      data.activity[r] = table.rows[r][static_cast<std::size_t>(act_col)];
+      if (data.activity[r].empty())
+        throw FormatError(where(table.path, table.line_numbers[r]) + ": column " +
+                          std::to_string(act_col + 1) + " ('activity') is empty");
+    }
+    if (seq_col >= 0) data.sequence[r] = table.rows[r][static_cast<std::size_t>(seq_col)];
+  }
+  return data;
+}
+
+Eigen::MatrixXd select_features(const TabularData& data, const std::vector<std::string>& names,
+                                const std::string& path) {
+  std::vector<Eigen::Index> index;
+  std::string missing;
+  for (const auto& name : names) {
+    Eigen::Index found = -1;
+    for (std::size_t k = 0; k < data.feature_names.size(); ++k)
+      if (data.feature_names[k] == name) found = static_cast<Eigen::Index>(k);
+    if (found < 0) missing += (missing.empty() ? "" : ", ") + std::string("x:") + name;
+    index.push_back(found);
+  }
+  if (!missing.empty()) throw FormatError(path + ":1: missing feature columns the model needs: " + missing);
+  Eigen::MatrixXd x(data.x.rows(), static_cast<Eigen::Index>(names.size()));
+  for (std::size_t k = 0; k < index.size(); ++k) x.col(static_cast<Eigen::Index>(k)) = data.x.col(index[k]);
+  return x;
+}
+
+std::string format_double(double v) {
+  char buf[32];
+  const auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
+
+void write_csv_atomic(const std::string& path, const std::vector<std::string>& header,
+                      const std::vector<std::vector<std::string>>& rows) {
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw FormatError(path + ": cannot open for writing: " + std::strerror(errno));
+    auto write_row = [&](const std::vector<std::string>& cells) {
+      for (std::size_t c = 0; c < cells.size(); ++c) {
+        if (c) out << ',';
+        out << cells[c];
+      }
+      out << '\n';
+    };
+    write_row(header);
+    for (const auto& row : rows) write_row(row);
+    out.flush();
+    if (!out) {
+      out.close();
+      std::remove(tmp.c_str());
+      throw FormatError(path + ": write failed (disk full?)");
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string reason = std::strerror(errno);
+    std::remove(tmp.c_str());
+    throw FormatError(path + ": cannot rename temporary file into place: " + reason);
+  }
+}
+
+}  // namespace imupose::io

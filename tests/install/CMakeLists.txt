@@ -1,0 +1,5 @@
+# find_package(imupose) from an installed copy, by a separate CMake project (label: install).
+add_test(NAME install_find_package_consumer
+         COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.sh" "${PROJECT_BINARY_DIR}" "${PROJECT_SOURCE_DIR}"
+                 "${CMAKE_CURRENT_BINARY_DIR}/consumer-work")
+set_tests_properties(install_find_package_consumer PROPERTIES LABELS "install" PASS_REGULAR_EXPRESSION "crc32=cbf43926")
