@@ -1,0 +1,98 @@
+// LRU cache of (partial) kernel rows with a byte budget, for the SMO solver (libsvm's Cache class).
+//
+// Row i holds Q(i, 0..len-1) in the solver's current (permuted) index order. A request for a longer
+// prefix than is cached extends the row; the caller fills only the new tail. When the budget is
+// exhausted the least recently used rows are freed. swap_index() follows the solver's index swaps
+// (shrinking), exactly as libsvm: cached entries at both positions are swapped, and a row that covers
+// only one of the two positions is dropped because its tail would be stale.
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <utility>
+#include <vector>
+
+namespace imupose::detail {
+
+class KernelRowCache {
+ public:
+  /// `count` rows of at most `count` entries; `budget_bytes` bounds the stored entries. The budget is
+  /// raised to two full rows, because the solver holds the rows of both working-set indices at once.
+  KernelRowCache(std::size_t count, std::size_t budget_bytes)
+      : rows_(count), prev_(count + 1), next_(count + 1), n_(count) {
+    const std::size_t entries = budget_bytes / sizeof(double);
+    capacity_ = std::max(entries, 2 * count);
+    free_ = capacity_;
+    // Sentinel n_ closes the circular LRU list: next_[n_] is the oldest, prev_[n_] the newest.
+    prev_[n_] = next_[n_] = n_;
+  }
+
+  /// Returns the row pointer and sets `have` to how many leading entries were already cached (the
+  /// caller computes entries [have, len)). The pointer stays valid until a later get() evicts it; the
+  /// two most recently requested rows are never evicted by one get() since capacity >= 2 full rows.
+  double* get(std::size_t index, std::size_t len, std::size_t& have) {
+    std::vector<double>& row = rows_[index];
+    if (!row.empty()) unlink(index);
+    have = row.size();
+    if (len > have) {
+      const std::size_t more = len - have;
+      while (free_ < more) {
+        const std::size_t old = next_[n_];
+        unlink(old);
+        free_ += rows_[old].size();
+        std::vector<double>().swap(rows_[old]);
+      }
+      row.resize(len);
+      free_ -= more;
+    }
+    link_newest(index);
+    return row.data();
+  }
+
+  void swap_index(std::size_t i, std::size_t j) {
+    if (i == j) return;
+    if (!rows_[i].empty()) unlink(i);
+    if (!rows_[j].empty()) unlink(j);
+    std::swap(rows_[i], rows_[j]);
+    if (!rows_[i].empty()) link_newest(i);
+    if (!rows_[j].empty()) link_newest(j);
+    if (i > j) std::swap(i, j);
+    for (std::size_t h = next_[n_]; h != n_;) {
+      const std::size_t following = next_[h];
+      std::vector<double>& row = rows_[h];
+      if (row.size() > i) {
+        if (row.size() > j) {
+          std::swap(row[i], row[j]);
+        } else {
+          unlink(h);
+          free_ += row.size();
+          std::vector<double>().swap(row);
+        }
+      }
+      h = following;
+    }
+  }
+
+  [[nodiscard]] std::size_t capacity_entries() const noexcept { return capacity_; }
+
+ private:
+  void unlink(std::size_t h) {
+    next_[prev_[h]] = next_[h];
+    prev_[next_[h]] = prev_[h];
+  }
+  void link_newest(std::size_t h) {
+    next_[h] = n_;
+    prev_[h] = prev_[n_];
+    next_[prev_[h]] = h;
+    prev_[n_] = h;
+  }
+
+  std::vector<std::vector<double>> rows_;
+  std::vector<std::size_t> prev_;
+  std::vector<std::size_t> next_;
+  std::size_t n_;
+  std::size_t capacity_ = 0;
+  std::size_t free_ = 0;
+};
+
+}  // namespace imupose::detail

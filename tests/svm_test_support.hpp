@@ -1,0 +1,80 @@
+// Shared helpers for the SVM tests: deterministic synthetic clusters and a double-precision KKT check.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <random>
+
+namespace imupose::test {
+
+/// `per_class` samples per class around `classes` centres spread in d dimensions (overlapping).
+struct Clusters {
+  Eigen::MatrixXd x;
+  Eigen::VectorXi label;  // 0..classes-1
+};
+
+inline Clusters make_clusters(int classes, int per_class, int d, double spread, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  Eigen::MatrixXd centres(classes, d);
+  for (int c = 0; c < classes; ++c)
+    for (int k = 0; k < d; ++k) centres(c, k) = 2.0 * n01(rng);
+  Clusters out;
+  out.x.resize(classes * per_class, d);
+  out.label.resize(classes * per_class);
+  // Interleave classes so every prefix holds all of them.
+  for (int i = 0; i < per_class; ++i)
+    for (int c = 0; c < classes; ++c) {
+      const int row = i * classes + c;
+      for (int k = 0; k < d; ++k) out.x(row, k) = centres(c, k) + spread * n01(rng);
+      out.label(row) = c;
+    }
+  return out;
+}
+
+inline Eigen::VectorXi one_vs_all(const Eigen::VectorXi& label, int positive) {
+  Eigen::VectorXi y(label.size());
+  for (Eigen::Index i = 0; i < label.size(); ++i) y(i) = label(i) == positive ? 1 : -1;
+  return y;
+}
+
+struct KktReport {
+  double violation = 0;     // m(alpha) - M(alpha) with an exactly computed gradient
+  double equality = 0;      // |y' alpha|
+  double bound_excess = 0;  // max amount alpha leaves [0, C_i]
+  double objective = 0;     // 1/2 a'Qa - e'a
+};
+
+/// Recomputes the gradient of the dual in double from scratch (no cache, no shrinking).
+inline KktReport check_kkt(const Eigen::MatrixXd& x, const Eigen::VectorXi& y, const Eigen::VectorXd& alpha,
+                           double gamma, double c_pos, double c_neg) {
+  const Eigen::Index l = x.rows();
+  Eigen::VectorXd grad = -Eigen::VectorXd::Ones(l);
+  for (Eigen::Index j = 0; j < l; ++j) {
+    if (alpha(j) == 0) continue;
+    for (Eigen::Index i = 0; i < l; ++i)
+      grad(i) += y(i) * y(j) * std::exp(-gamma * (x.row(i) - x.row(j)).squaredNorm()) * alpha(j);
+  }
+  KktReport r;
+  double up = -std::numeric_limits<double>::infinity();
+  double low = -std::numeric_limits<double>::infinity();
+  for (Eigen::Index t = 0; t < l; ++t) {
+    const double c = y(t) > 0 ? c_pos : c_neg;
+    const bool at_upper = alpha(t) >= c;
+    const bool at_lower = alpha(t) <= 0;
+    const double yg = -y(t) * grad(t);  // -y_t grad_t
+    if ((y(t) > 0 && !at_upper) || (y(t) < 0 && !at_lower)) up = std::max(up, yg);
+    if ((y(t) > 0 && !at_lower) || (y(t) < 0 && !at_upper)) low = std::max(low, -yg);
+    r.equality += y(t) * alpha(t);
+    r.bound_excess = std::max({r.bound_excess, -alpha(t), alpha(t) - c});
+  }
+  r.equality = std::abs(r.equality);
+  r.violation = up + low;
+  r.objective = 0.5 * alpha.dot(grad - Eigen::VectorXd::Ones(l));
+  return r;
+}
+
+}  // namespace imupose::test
