@@ -78,3 +78,71 @@ inline KktReport check_kkt(const Eigen::MatrixXd& x, const Eigen::VectorXi& y, c
 }
 
 }  // namespace imupose::test
+
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace imupose::test {
+
+/// One case written by tests/peer/libsvm_reference.py.
+struct LibsvmReference {
+  int classes = 0;
+  double c = 0;
+  double gamma = 0;
+  double epsilon = 0;
+  Eigen::MatrixXd train_x;
+  Eigen::VectorXi train_label;
+  Eigen::MatrixXd test_x;
+  Eigen::VectorXi test_label;
+  std::vector<double> objective;
+  std::vector<double> b;
+  std::vector<int> n_sv;
+  std::vector<Eigen::VectorXd> decision;  // per class, on test_x
+};
+
+inline bool read_libsvm_reference(const std::string& path, LibsvmReference& ref) {
+  std::ifstream in(path);
+  std::string magic;
+  int version = 0;
+  int n_train = 0;
+  int n_test = 0;
+  int d = 0;
+  if (!(in >> magic >> version) || magic != "imupose-svm-reference" || version != 1) return false;
+  if (!(in >> ref.classes >> n_train >> n_test >> d >> ref.c >> ref.gamma >> ref.epsilon)) return false;
+  auto read_set = [&](Eigen::MatrixXd& x, Eigen::VectorXi& lab, int n) {
+    x.resize(n, d);
+    lab.resize(n);
+    for (int i = 0; i < n; ++i) {
+      in >> lab(i);
+      for (int k = 0; k < d; ++k) in >> x(i, k);
+    }
+    return static_cast<bool>(in);
+  };
+  if (!read_set(ref.train_x, ref.train_label, n_train) || !read_set(ref.test_x, ref.test_label, n_test))
+    return false;
+  for (int k = 0; k < ref.classes; ++k) {
+    int idx = 0;
+    double obj = 0;
+    double b = 0;
+    int nsv = 0;
+    if (!(in >> idx >> obj >> b >> nsv) || idx != k) return false;
+    Eigen::VectorXd dec(n_test);
+    for (int i = 0; i < n_test; ++i) in >> dec(i);
+    ref.objective.push_back(obj);
+    ref.b.push_back(b);
+    ref.n_sv.push_back(nsv);
+    ref.decision.push_back(dec);
+  }
+  return static_cast<bool>(in);
+}
+
+inline std::string source_dir() {
+#ifdef IMUPOSE_SOURCE_DIR
+  return IMUPOSE_SOURCE_DIR;
+#else
+  return ".";
+#endif
+}
+
+}  // namespace imupose::test

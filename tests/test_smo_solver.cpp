@@ -197,3 +197,46 @@ TEST(SmoSolver, RejectsBadInput) {
 
 }  // namespace
 }  // namespace imupose
+
+namespace imupose {
+namespace {
+
+class SmoVsLibsvm : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SmoVsLibsvm, ObjectiveBiasAndDecisionsAgree) {
+  test::LibsvmReference ref;
+  const std::string path = test::source_dir() + "/tests/data/svm_reference/" + GetParam() + ".txt";
+  ASSERT_TRUE(test::read_libsvm_reference(path, ref)) << "cannot read " << path;
+  SmoOptions opt;
+  opt.c = ref.c;
+  opt.gamma = ref.gamma;
+  opt.epsilon = ref.epsilon;
+  for (int k = 0; k < ref.classes; ++k) {
+    SCOPED_TRACE("one-vs-all class " + std::to_string(k));
+    const Eigen::VectorXi y = one_vs_all(ref.train_label, k);
+    const SmoResult r = solve_csvc(ref.train_x, y, opt);
+    ASSERT_FALSE(r.hit_iteration_limit);
+    EXPECT_NEAR(r.objective, ref.objective[static_cast<std::size_t>(k)],
+                1e-3 * std::abs(ref.objective[static_cast<std::size_t>(k)]));
+    EXPECT_NEAR(r.b, ref.b[static_cast<std::size_t>(k)], 1e-2);
+    // Support-vector counts of two epsilon-optimal solutions may differ by a few marginal points.
+    EXPECT_NEAR(static_cast<double>(r.support_vectors), ref.n_sv[static_cast<std::size_t>(k)],
+                0.05 * ref.n_sv[static_cast<std::size_t>(k)] + 2);
+    const Eigen::VectorXd& dec_ref = ref.decision[static_cast<std::size_t>(k)];
+    int agree = 0;
+    for (Eigen::Index t = 0; t < ref.test_x.rows(); ++t) {
+      double f = r.b;
+      for (Eigen::Index i = 0; i < ref.train_x.rows(); ++i)
+        if (r.alpha(i) > 0)
+          f += r.alpha(i) * y(i) * rbf_kernel(ref.train_x.row(i), ref.test_x.row(t), opt.gamma);
+      if ((f >= 0) == (dec_ref(t) >= 0)) ++agree;
+    }
+    EXPECT_GE(agree, 0.995 * static_cast<double>(ref.test_x.rows()));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Reference, SmoVsLibsvm,
+                         ::testing::Values("clusters3_c1_g05", "clusters4_c10_g02", "clusters6_c100_g1"));
+
+}  // namespace
+}  // namespace imupose
