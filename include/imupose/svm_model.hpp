@@ -1,0 +1,428 @@
+// Multi-class activity classifier: N one-against-all RBF C-SVCs (paper Section 2.4) sharing one set of
+// support vectors.
+//
+// Machine n separates class n (+1) from all others (-1); its decision value is
+//     f_n(x) = sum_s coef(s, n) K(sv_s, z) + bias(n),   z = standardised x,  K = exp(-gamma |a-b|^2),
+// and the frame class is argmax_n f_n(x). The support vectors of all machines are stored once (their
+// union, in training order) with an S x N coefficient matrix (coef = alpha y, zero where a vector is not
+// a support vector of that machine), so one frame evaluates each kernel once, whatever N is.
+//
+// Optional Platt probabilities (off by default): machine n's decision value is mapped by a sigmoid
+// P_n = 1 / (1 + exp(A_n f_n + B_n)) fitted on held-out (cross-validated) decision values with the
+// robust Newton method of Lin, Lin & Weng, "A note on Platt's probabilistic outputs for support vector
+// machines", Machine Learning 68 (2007). The N one-vs-all sigmoids are not a distribution; probabilities()
+// normalises them to sum 1, which is what the activity window and the HMM filter consume.
+//
+// Training with fixed (C, gamma) is train_one_vs_all() here; the grid search by cross-validation and the
+// one-call training API (train_svm) are in svm_cross_validation.hpp.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "imupose/detail/binary_io.hpp"
+#include "imupose/detail/parallel_for.hpp"
+#include "imupose/error.hpp"
+#include "imupose/smo_solver.hpp"
+#include "imupose/standardizer.hpp"
+
+namespace imupose {
+
+/// Per-frame scratch memory for SvmModel prediction (make one per stream with SvmModel::workspace()).
+struct SvmWorkspace {
+  Eigen::VectorXd z;         ///< standardised input (d)
+  Eigen::VectorXd kernel;    ///< K(sv_s, z) for every support vector (S)
+  Eigen::VectorXd decision;  ///< decision values (N)
+};
+
+struct SvmModel {
+  std::vector<std::string> class_names;  ///< N >= 2, unique, non-empty
+  Standardizer standardizer;             ///< feature normalisation (d)
+  double gamma = 0.0;                    ///< RBF width in the standardised space
+  double c = 0.0;                        ///< box constraint used in training (informational)
+  Eigen::MatrixXd support_vectors;       ///< S x d, standardised space
+  Eigen::MatrixXd coefficients;          ///< S x N, alpha_i y_i per machine
+  Eigen::VectorXd bias;                  ///< N, b_n = -rho_n (libsvm)
+  Eigen::VectorXd platt_a;               ///< N, empty when no probability model
+  Eigen::VectorXd platt_b;               ///< N
+
+  [[nodiscard]] Eigen::Index num_classes() const noexcept {
+    return static_cast<Eigen::Index>(class_names.size());
+  }
+  [[nodiscard]] Eigen::Index dim() const noexcept { return support_vectors.cols(); }
+  [[nodiscard]] Eigen::Index num_support_vectors() const noexcept { return support_vectors.rows(); }
+  [[nodiscard]] bool has_probability() const noexcept { return platt_a.size() > 0; }
+
+  /// Throws InvalidArgument naming the first inconsistency (sizes, NaN, gamma <= 0, names).
+  void validate() const {
+    const Eigen::Index n = num_classes();
+    if (n < 2) throw InvalidArgument("SvmModel: needs >= 2 classes, has " + std::to_string(n));
+    std::set<std::string> seen;
+    for (const auto& name : class_names) {
+      if (name.empty()) throw InvalidArgument("SvmModel: empty class name");
+      if (!seen.insert(name).second) throw InvalidArgument("SvmModel: duplicate class name '" + name + "'");
+    }
+    if (dim() < 1) throw InvalidArgument("SvmModel: support vectors have no features");
+    if (standardizer.dim() != dim())
+      throw InvalidArgument("SvmModel: standardizer has " + std::to_string(standardizer.dim()) +
+                            " features, support vectors " + std::to_string(dim()));
+    standardizer.validate();
+    if (coefficients.rows() != num_support_vectors() || coefficients.cols() != n)
+      throw InvalidArgument("SvmModel: coefficients are " + std::to_string(coefficients.rows()) + "x" +
+                            std::to_string(coefficients.cols()) + ", expected " +
+                            std::to_string(num_support_vectors()) + "x" + std::to_string(n));
+    if (bias.size() != n)
+      throw InvalidArgument("SvmModel: " + std::to_string(bias.size()) + " biases for " + std::to_string(n) +
+                            " classes");
+    if (!(std::isfinite(gamma) && gamma > 0)) throw InvalidArgument("SvmModel: gamma must be finite and > 0");
+    if (!(std::isfinite(c) && c > 0)) throw InvalidArgument("SvmModel: C must be finite and > 0");
+    if (!support_vectors.allFinite() || !coefficients.allFinite() || !bias.allFinite())
+      throw InvalidArgument("SvmModel: support vectors, coefficients or biases contain NaN/Inf");
+    if (platt_a.size() != platt_b.size() || (platt_a.size() != 0 && platt_a.size() != n))
+      throw InvalidArgument("SvmModel: Platt parameters have sizes " + std::to_string(platt_a.size()) + "/" +
+                            std::to_string(platt_b.size()) + ", expected 0 or " + std::to_string(n));
+    if (!platt_a.allFinite() || !platt_b.allFinite())
+      throw InvalidArgument("SvmModel: Platt parameters not finite");
+  }
+
+  [[nodiscard]] SvmWorkspace workspace() const {
+    SvmWorkspace w;
+    w.z.resize(dim());
+    w.kernel.resize(num_support_vectors());
+    w.decision.resize(num_classes());
+    return w;
+  }
+
+  /// Decision values of the N machines for one raw (unstandardised) frame. Allocation-free.
+  /// Preconditions: x.size() == dim(), `ws` from workspace(), out.size() == num_classes().
+  void decision_values(const Eigen::Ref<const Eigen::VectorXd>& x, SvmWorkspace& ws,
+                       Eigen::Ref<Eigen::VectorXd> out) const noexcept {
+    standardizer.apply_to(x, ws.z);
+    // Column-major S x d: accumulate |sv_s - z|^2 one feature column at a time (vectorised over s).
+    ws.kernel.setZero();
+    for (Eigen::Index k = 0; k < dim(); ++k)
+      ws.kernel.array() += (support_vectors.col(k).array() - ws.z(k)).square();
+    ws.kernel.array() = (-gamma * ws.kernel.array()).exp();
+    out.noalias() = coefficients.transpose() * ws.kernel;
+    out += bias;
+  }
+
+  /// argmax of the decision values (ties: the lower index). Allocation-free.
+  [[nodiscard]] Eigen::Index predict(const Eigen::Ref<const Eigen::VectorXd>& x,
+                                     SvmWorkspace& ws) const noexcept {
+    decision_values(x, ws, ws.decision);
+    return argmax(ws.decision);
+  }
+
+  /// Platt probabilities from decision values, normalised over the classes to sum 1. Requires
+  /// has_probability(); out.size() == num_classes(). Allocation-free.
+  void probabilities(const Eigen::Ref<const Eigen::VectorXd>& decision,
+                     Eigen::Ref<Eigen::VectorXd> out) const noexcept {
+    double sum = 0;
+    for (Eigen::Index n = 0; n < num_classes(); ++n) {
+      out(n) = sigmoid(platt_a(n) * decision(n) + platt_b(n));
+      sum += out(n);
+    }
+    if (sum > 0)
+      out /= sum;
+    else
+      out.setConstant(1.0 / static_cast<double>(num_classes()));
+  }
+
+  [[nodiscard]] static Eigen::Index argmax(const Eigen::Ref<const Eigen::VectorXd>& v) noexcept {
+    Eigen::Index best = 0;
+    for (Eigen::Index i = 1; i < v.size(); ++i)
+      if (v(i) > v(best)) best = i;
+    return best;
+  }
+
+  /// 1 / (1 + exp(t)) computed without overflow (libsvm sigmoid_predict with t = A f + B).
+  [[nodiscard]] static double sigmoid(double t) noexcept {
+    return t >= 0 ? std::exp(-t) / (1.0 + std::exp(-t)) : 1.0 / (1.0 + std::exp(t));
+  }
+
+  // ---- binary codec for the model file's SVM section (models/README.md) ----
+  static constexpr std::uint32_t kCodecVersion = 1;
+
+  void encode(detail::ByteWriter& w) const {
+    validate();
+    w.u32(kCodecVersion);
+    w.u32(static_cast<std::uint32_t>(num_classes()));
+    w.u32(static_cast<std::uint32_t>(dim()));
+    w.u32(static_cast<std::uint32_t>(num_support_vectors()));
+    w.f64(gamma);
+    w.f64(c);
+    w.strings(class_names);
+    w.u8(standardizer.enabled ? 1 : 0);
+    w.vector(standardizer.mean);
+    w.vector(standardizer.scale);
+    w.matrix(support_vectors);
+    w.matrix(coefficients);
+    w.vector(bias);
+    w.u8(has_probability() ? 1 : 0);
+    if (has_probability()) {
+      w.vector(platt_a);
+      w.vector(platt_b);
+    }
+  }
+
+  /// Reads what encode() wrote; every dimension is cross-checked against the header counts before
+  /// anything is allocated, NaN/Inf is rejected, and the section must be consumed exactly.
+  static SvmModel decode(detail::ByteReader& r) {
+    SvmModel m;
+    const std::size_t at_version = r.position();
+    const std::uint32_t version = r.u32();
+    if (version != kCodecVersion)
+      r.fail_at(at_version, "SVM section version " + std::to_string(version) + ", expected " +
+                                std::to_string(kCodecVersion));
+    const std::size_t at_counts = r.position();
+    const std::uint32_t n = r.u32();
+    const std::uint32_t d = r.u32();
+    const std::uint32_t s = r.u32();
+    if (n < 2 || n > 65536) r.fail_at(at_counts, "class count " + std::to_string(n) + " not in [2, 65536]");
+    if (d < 1 || d > 65536)
+      r.fail_at(at_counts + 4, "feature count " + std::to_string(d) + " not in [1, 65536]");
+    // Each support vector needs d + n doubles: reject counts the remaining bytes cannot hold.
+    if (static_cast<std::uint64_t>(s) * (static_cast<std::uint64_t>(d) + n) * 8U > r.remaining())
+      r.fail_at(at_counts + 8, "support-vector count " + std::to_string(s) +
+                                   " impossible for the remaining " + std::to_string(r.remaining()) +
+                                   " bytes");
+    const std::size_t at_gamma = r.position();
+    m.gamma = r.finite_f64("gamma");
+    if (m.gamma <= 0) r.fail_at(at_gamma, "gamma must be > 0");
+    m.c = r.finite_f64("C");
+    if (m.c <= 0) r.fail_at(at_gamma + 8, "C must be > 0");
+    const std::size_t at_names = r.position();
+    m.class_names = r.strings(n);
+    if (m.class_names.size() != n)
+      r.fail_at(at_names,
+                std::to_string(m.class_names.size()) + " class names, expected " + std::to_string(n));
+    std::set<std::string> seen;
+    for (const auto& name : m.class_names)
+      if (name.empty() || !seen.insert(name).second)
+        r.fail_at(at_names, "class names must be non-empty and unique ('" + name + "')");
+    const std::size_t at_flag = r.position();
+    const std::uint8_t enabled = r.u8();
+    if (enabled > 1) r.fail_at(at_flag, "standardize flag " + std::to_string(enabled) + " is not 0 or 1");
+    m.standardizer.enabled = enabled == 1;
+    m.standardizer.mean = r.vector("standardizer mean", d);
+    const std::size_t at_scale = r.position();
+    m.standardizer.scale = r.vector("standardizer scale", d);
+    if ((m.standardizer.scale.array() <= 0).any()) r.fail_at(at_scale, "standardizer scale must be > 0");
+    m.support_vectors = r.matrix("support vectors", s, d);
+    m.coefficients = r.matrix("coefficients", s, n);
+    m.bias = r.vector("biases", n);
+    const std::size_t at_prob = r.position();
+    const std::uint8_t prob = r.u8();
+    if (prob > 1) r.fail_at(at_prob, "probability flag " + std::to_string(prob) + " is not 0 or 1");
+    if (prob == 1) {
+      m.platt_a = r.vector("Platt A", n);
+      m.platt_b = r.vector("Platt B", n);
+    }
+    if (!r.at_end()) r.fail(std::to_string(r.remaining()) + " unexpected trailing bytes in the SVM section");
+    return m;
+  }
+};
+
+/// Sigmoid parameters of P(y=+1 | f) = 1 / (1 + exp(A f + B)).
+struct PlattSigmoid {
+  double a = 0;
+  double b = 0;
+  int iterations = 0;
+  bool converged = false;  ///< gradient below 1e-5 (false: iteration limit or line search failure)
+};
+
+/// Platt scaling fitted by Lin-Lin-Weng's Newton method with backtracking (their Algorithm 1, the code
+/// libsvm uses): targets regularised to (N+ + 1)/(N+ + 2) and 1/(N- + 2), a Hessian shifted by 1e-12.
+inline PlattSigmoid fit_platt(const Eigen::Ref<const Eigen::VectorXd>& decision,
+                              const Eigen::Ref<const Eigen::VectorXi>& y) {
+  if (decision.size() != y.size() || decision.size() == 0)
+    throw InvalidArgument("fit_platt: " + std::to_string(decision.size()) + " decision values, " +
+                          std::to_string(y.size()) + " labels");
+  if (!decision.allFinite()) throw InvalidArgument("fit_platt: decision values contain NaN/Inf");
+  double prior1 = 0;
+  double prior0 = 0;
+  for (Eigen::Index i = 0; i < y.size(); ++i) (y(i) > 0 ? prior1 : prior0) += 1;
+  constexpr int kMaxIter = 100;
+  constexpr double kMinStep = 1e-10;
+  constexpr double kSigma = 1e-12;
+  constexpr double kEps = 1e-5;
+  const double hi = (prior1 + 1.0) / (prior1 + 2.0);
+  const double lo = 1.0 / (prior0 + 2.0);
+  const Eigen::Index l = decision.size();
+  auto target = [&](Eigen::Index i) { return y(i) > 0 ? hi : lo; };
+  auto objective = [&](double a, double b) {
+    double f = 0;
+    for (Eigen::Index i = 0; i < l; ++i) {
+      const double t = decision(i) * a + b;
+      f += t >= 0 ? target(i) * t + std::log1p(std::exp(-t)) : (target(i) - 1) * t + std::log1p(std::exp(t));
+    }
+    return f;
+  };
+  PlattSigmoid out;
+  double a = 0;
+  double b = std::log((prior0 + 1.0) / (prior1 + 1.0));
+  double fval = objective(a, b);
+  for (out.iterations = 0; out.iterations < kMaxIter; ++out.iterations) {
+    double h11 = kSigma;
+    double h22 = kSigma;
+    double h21 = 0;
+    double g1 = 0;
+    double g2 = 0;
+    for (Eigen::Index i = 0; i < l; ++i) {
+      const double t = decision(i) * a + b;
+      double p = 0;
+      double q = 0;
+      if (t >= 0) {
+        p = std::exp(-t) / (1.0 + std::exp(-t));
+        q = 1.0 / (1.0 + std::exp(-t));
+      } else {
+        p = 1.0 / (1.0 + std::exp(t));
+        q = std::exp(t) / (1.0 + std::exp(t));
+      }
+      const double d2 = p * q;
+      h11 += decision(i) * decision(i) * d2;
+      h22 += d2;
+      h21 += decision(i) * d2;
+      const double d1 = target(i) - p;
+      g1 += decision(i) * d1;
+      g2 += d1;
+    }
+    if (std::abs(g1) < kEps && std::abs(g2) < kEps) {
+      out.converged = true;
+      break;
+    }
+    const double det = h11 * h22 - h21 * h21;
+    const double da = -(h22 * g1 - h21 * g2) / det;
+    const double db = -(-h21 * g1 + h11 * g2) / det;
+    const double gd = g1 * da + g2 * db;
+    double step = 1;
+    while (step >= kMinStep) {
+      const double na = a + step * da;
+      const double nb = b + step * db;
+      const double nf = objective(na, nb);
+      if (nf < fval + 1e-4 * step * gd) {
+        a = na;
+        b = nb;
+        fval = nf;
+        break;
+      }
+      step /= 2;
+    }
+    if (step < kMinStep) {
+      // Line search failed (libsvm warns here). Near the optimum this only means the Newton decrement
+      // is below the rounding of the objective: count that as converged, anything else is not.
+      out.converged = std::abs(gd) <= 1e-9 * (1.0 + std::abs(fval));
+      break;
+    }
+  }
+  out.a = a;
+  out.b = b;
+  return out;
+}
+
+/// Per-class summary of one one-vs-all training.
+struct OneVsAllReport {
+  std::vector<SmoResult> machines;  ///< alpha vectors dropped (empty) to keep the report small
+  Eigen::Index union_support_vectors = 0;
+  int hit_iteration_limit = 0;  ///< number of machines stopped by the iteration limit
+};
+
+struct OneVsAllOptions {
+  double c = 1.0;
+  double gamma = 1.0;
+  double epsilon = 1e-3;
+  std::size_t cache_bytes = 100U << 20U;  ///< total; divided among concurrently running machines
+  bool shrinking = true;
+  std::int64_t max_iterations = 0;
+  unsigned threads = 1;  ///< machines trained in parallel (0: hardware concurrency)
+};
+
+/// Trains N one-vs-all machines on already standardised features `z` (rows = frames) with labels in
+/// [0, N). Classes absent from `label` get a constant machine (no support vectors, bias -1), so the
+/// model can still be built on a cross-validation fold that lacks a class. Returns the model with an
+/// identity standardizer (the caller sets it) and fills `report` if given.
+inline SvmModel train_one_vs_all(const Eigen::Ref<const Eigen::MatrixXd>& z,
+                                 const Eigen::Ref<const Eigen::VectorXi>& label,
+                                 const std::vector<std::string>& class_names, const OneVsAllOptions& opt,
+                                 OneVsAllReport* report = nullptr) {
+  const Eigen::Index n_classes = static_cast<Eigen::Index>(class_names.size());
+  const Eigen::Index l = z.rows();
+  if (label.size() != l)
+    throw InvalidArgument("train_one_vs_all: " + std::to_string(l) + " frames but " +
+                          std::to_string(label.size()) + " labels");
+  std::vector<Eigen::Index> count(static_cast<std::size_t>(n_classes), 0);
+  for (Eigen::Index i = 0; i < l; ++i) {
+    if (label(i) < 0 || label(i) >= n_classes)
+      throw InvalidArgument("train_one_vs_all: label " + std::to_string(label(i)) + " at row " +
+                            std::to_string(i) + " outside [0, " + std::to_string(n_classes) + ")");
+    ++count[static_cast<std::size_t>(label(i))];
+  }
+  const unsigned threads = std::min<unsigned>(detail::resolve_threads(opt.threads),
+                                              static_cast<unsigned>(std::max<Eigen::Index>(1, n_classes)));
+  SmoOptions so;
+  so.c = opt.c;
+  so.gamma = opt.gamma;
+  so.epsilon = opt.epsilon;
+  so.cache_bytes = opt.cache_bytes / threads;
+  so.shrinking = opt.shrinking;
+  so.max_iterations = opt.max_iterations;
+  std::vector<SmoResult> results(static_cast<std::size_t>(n_classes));
+  std::vector<Eigen::VectorXi> ys(static_cast<std::size_t>(n_classes));
+  detail::parallel_for(static_cast<std::size_t>(n_classes), threads, [&](std::size_t k) {
+    Eigen::VectorXi& y = ys[k];
+    y.resize(l);
+    for (Eigen::Index i = 0; i < l; ++i) y(i) = label(i) == static_cast<int>(k) ? 1 : -1;
+    if (count[k] == 0 || count[k] == l) {
+      // Degenerate machine: constant decision -1 (class absent) or +1 (only class present).
+      results[k].alpha = Eigen::VectorXd::Zero(l);
+      results[k].b = count[k] == 0 ? -1.0 : 1.0;
+      return;
+    }
+    results[k] = solve_csvc(z, y, so);
+  });
+  std::vector<Eigen::Index> sv_rows;
+  for (Eigen::Index i = 0; i < l; ++i)
+    for (Eigen::Index k = 0; k < n_classes; ++k)
+      if (results[static_cast<std::size_t>(k)].alpha(i) > 0) {
+        sv_rows.push_back(i);
+        break;
+      }
+  SvmModel m;
+  m.class_names = class_names;
+  m.standardizer = Standardizer::identity(z.cols());
+  m.gamma = opt.gamma;
+  m.c = opt.c;
+  const Eigen::Index s = static_cast<Eigen::Index>(sv_rows.size());
+  m.support_vectors.resize(s, z.cols());
+  m.coefficients.resize(s, n_classes);
+  m.bias.resize(n_classes);
+  for (Eigen::Index r = 0; r < s; ++r) {
+    const Eigen::Index i = sv_rows[static_cast<std::size_t>(r)];
+    m.support_vectors.row(r) = z.row(i);
+    for (Eigen::Index k = 0; k < n_classes; ++k)
+      m.coefficients(r, k) =
+          results[static_cast<std::size_t>(k)].alpha(i) * ys[static_cast<std::size_t>(k)](i);
+  }
+  for (Eigen::Index k = 0; k < n_classes; ++k) m.bias(k) = results[static_cast<std::size_t>(k)].b;
+  if (report != nullptr) {
+    report->machines = std::move(results);
+    report->union_support_vectors = s;
+    report->hit_iteration_limit = 0;
+    for (auto& r : report->machines) {
+      r.alpha = Eigen::VectorXd();
+      if (r.hit_iteration_limit) ++report->hit_iteration_limit;
+    }
+  }
+  return m;
+}
+
+}  // namespace imupose
