@@ -1,0 +1,117 @@
+#!/usr/bin/env python3
+"""Reference vectors for the GP core from scikit-learn's GaussianProcessRegressor.
+
+Usage:  PY=$(scripts/peer-venv) && $PY tests/peer/sklearn_gp_reference.py [OUT_DIR]
+        (default OUT_DIR: tests/data/gp_reference; the files are committed so unit tests need no Python)
+
+Kernel ConstantKernel(α²)·RBF(β) + WhiteKernel(γ²), alpha=0, normalize_y=False, i.e. the paper's Eq. 1.
+For each small random problem (D > 1 outputs) it writes one text file with:
+  X, Y, Xtest                 raw data (row-major)
+  x_mean, x_scale             per-feature standardisation (population std, ddof=0) applied before sklearn
+  theta                       fixed θ in OUR parameterisation [log α, log β..., log γ]
+  nll, grad                   NLL (Eq. 5 summed over outputs, constant included) and its gradient w.r.t.
+                              our log θ, at the fixed θ, on standardised X and centred Y
+  mean, var                   predictive mean (+ ȳ) and predictive variance at Xtest (sklearn's
+                              return_std² — includes γ² because WhiteKernel.diag is γ²)
+  nll_opt, theta_opt          sklearn's optimised NLL (L-BFGS-B, restarts) and θ
+Conventions converted here: sklearn's log_marginal_likelihood is the LML (sign) summed over outputs;
+its θ is log of (constant_value = α², length_scale = β, noise_level = γ²), so
+∂NLL/∂log α = −2·∂LML/∂log α², ∂NLL/∂log β = −∂LML/∂log β, ∂NLL/∂log γ = −2·∂LML/∂log γ².
+"""
+import os
+import sys
+
+import numpy as np
+from sklearn.gaussian_process import GaussianProcessRegressor
+from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
+
+PROBLEMS = [
+    # name, M, d, D, N, ard, noise, seed, theta (alpha, beta or [betas], gamma)
+    ("iso_small", 25, 2, 3, 8, False, 0.05, 1, (1.3, 0.8, 0.1)),
+    ("iso_mid", 45, 4, 5, 8, False, 0.1, 2, (0.7, 1.9, 0.2)),
+    ("iso_tiny_noise", 30, 3, 2, 6, False, 0.01, 3, (1.0, 1.2, 0.02)),
+    ("ard", 40, 3, 4, 8, True, 0.05, 4, (1.1, [0.6, 1.5, 3.0], 0.08)),
+]
+
+
+def make_problem(m, d, dd, n, noise, seed):
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(-2.0, 2.0, size=(m, d)) * rng.uniform(0.5, 3.0, size=d) + rng.normal(size=d)
+    xt = rng.uniform(-2.0, 2.0, size=(n, d)) * 1.2 + x.mean(axis=0)
+    w = rng.normal(size=(d, dd))
+    def f(a):
+        z = (a - x.mean(axis=0)) / x.std(axis=0)
+        return np.sin(z @ w) + 0.3 * np.cos(2.0 * z[:, :1]) + rng.normal(size=dd) * 0.0 + 0.5
+    y = f(x) + noise * rng.normal(size=(m, dd))
+    return x, y, xt
+
+
+def kernel_for(alpha, beta, gamma, ard, bounds="fixed"):
+    ls = np.asarray(beta, dtype=float) if ard else float(beta)
+    if bounds == "fixed":
+        return (ConstantKernel(alpha**2, constant_value_bounds="fixed") * RBF(ls, length_scale_bounds="fixed")
+                + WhiteKernel(gamma**2, noise_level_bounds="fixed"))
+    b = (1e-8, 1e8)
+    return (ConstantKernel(alpha**2, constant_value_bounds=b) * RBF(ls, length_scale_bounds=b)
+            + WhiteKernel(gamma**2, noise_level_bounds=b))
+
+
+def sk_theta_to_ours(theta_sk):
+    # sklearn: [log α², log β..., log γ²] → ours [log α, log β..., log γ]
+    out = np.array(theta_sk, dtype=float)
+    out[0] *= 0.5
+    out[-1] *= 0.5
+    return out
+
+
+def fmt(v):
+    return " ".join(repr(float(a)) for a in np.ravel(v))
+
+
+def main():
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    out_dir = sys.argv[1] if len(sys.argv) > 1 else os.path.join(root, "data", "gp_reference")
+    os.makedirs(out_dir, exist_ok=True)
+    for name, m, d, dd, n, ard, noise, seed, (alpha, beta, gamma) in PROBLEMS:
+        x, y, xt = make_problem(m, d, dd, n, noise, seed)
+        xm, xs = x.mean(axis=0), x.std(axis=0)
+        z, zt = (x - xm) / xs, (xt - xm) / xs
+        ym = y.mean(axis=0)
+        yc = y - ym
+
+        # Fixed θ: NLL, gradient, predictions.
+        kern = kernel_for(alpha, beta, gamma, ard, bounds="free")  # free so the gradient is reported
+        gp = GaussianProcessRegressor(kernel=kern, alpha=0.0, optimizer=None, normalize_y=False)
+        gp.fit(z, yc)
+        lml, dlml = gp.log_marginal_likelihood(gp.kernel_.theta, eval_gradient=True)
+        grad = -np.array(dlml)
+        grad[0] *= 2.0
+        grad[-1] *= 2.0
+        mean, std = gp.predict(zt, return_std=True)
+        std = np.asarray(std)
+        var = std[:, 0] ** 2 if std.ndim == 2 else std**2
+        theta = sk_theta_to_ours(gp.kernel_.theta)
+
+        # Optimised θ.
+        gpo = GaussianProcessRegressor(kernel=kernel_for(alpha, beta, gamma, ard, bounds="free"), alpha=0.0,
+                                       normalize_y=False, n_restarts_optimizer=4, random_state=0)
+        gpo.fit(z, yc)
+        nll_opt = -gpo.log_marginal_likelihood_value_
+        theta_opt = sk_theta_to_ours(gpo.kernel_.theta)
+
+        path = os.path.join(out_dir, name + ".txt")
+        with open(path, "w") as fh:
+            fh.write(f"# generated by tests/peer/sklearn_gp_reference.py (scikit-learn "
+                     f"{__import__('sklearn').__version__}); problem {name}\n")
+            fh.write(f"kind {'ard' if ard else 'isotropic'}\n")
+            fh.write(f"dims {m} {d} {dd} {n}\n")
+            fh.write(f"X {fmt(x)}\nY {fmt(y)}\nXtest {fmt(xt)}\n")
+            fh.write(f"x_mean {fmt(xm)}\nx_scale {fmt(xs)}\n")
+            fh.write(f"theta {fmt(theta)}\nnll {fmt(-lml)}\ngrad {fmt(grad)}\n")
+            fh.write(f"mean {fmt(mean + ym)}\nvar {fmt(var)}\n")
+            fh.write(f"nll_opt {fmt(nll_opt)}\ntheta_opt {fmt(theta_opt)}\n")
+        print(f"{name}: M={m} d={d} D={dd} nll={-lml:.6f} nll_opt={nll_opt:.6f} -> {path}")
+
+
+if __name__ == "__main__":
+    main()
