@@ -1,0 +1,206 @@
+#include "sensors/replay_source.hpp"
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <imupose/sensor_frame_t.hpp>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <utility>
+
+#include "imupose/error.hpp"
+
+namespace imupose {
+
+namespace {
+int find_site(const std::vector<std::string>& sites, const std::string& name) {
+  for (std::size_t i = 0; i < sites.size(); ++i)
+    if (sites[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+std::vector<std::string> split_csv_line(const std::string& line) {
+  std::vector<std::string> cells;
+  std::string cell;
+  std::istringstream ss(line);
+  while (std::getline(ss, cell, ',')) {
+    while (!cell.empty() && (cell.back() == '\r' || cell.back() == ' ')) cell.pop_back();
+    while (!cell.empty() && cell.front() == ' ') cell.erase(cell.begin());
+    cells.push_back(cell);
+  }
+  if (!line.empty() && line.back() == ',') cells.emplace_back();
+  return cells;
+}
+}  // namespace
+
+std::vector<ReplayRecord> load_sensor_log_csv(const std::string& path,
+                                              const std::vector<std::string>& sites) {
+  std::ifstream in(path);
+  if (!in) throw FormatError(path + ": cannot open the sensor log");
+  std::string line;
+  int lineno = 0;
+  std::vector<std::string> header;
+  while (header.empty() && std::getline(in, line)) {
+    ++lineno;
+    if (line.empty() || line[0] == '#') continue;
+    header = split_csv_line(line);
+  }
+  if (header.empty())
+    throw FormatError(path + ": empty sensor log (expected a header utime,site,yaw,pitch,roll)");
+  int col[5];
+  const char* names[5] = {"utime", "site", "yaw", "pitch", "roll"};
+  for (int k = 0; k < 5; ++k) {
+    col[k] = find_site(header, names[k]);
+    if (col[k] < 0)
+      throw FormatError(path + ":" + std::to_string(lineno) + ": missing column '" + names[k] + "'");
+  }
+  std::vector<ReplayRecord> out;
+  std::int64_t last = INT64_MIN;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.empty() || line == "\r" || line[0] == '#') continue;
+    const auto cells = split_csv_line(line);
+    if (cells.size() != header.size())
+      throw FormatError(path + ":" + std::to_string(lineno) + ": " + std::to_string(cells.size()) +
+                        " cells, expected " + std::to_string(header.size()));
+    char* end = nullptr;
+    errno = 0;
+    const long long t = std::strtoll(cells[static_cast<std::size_t>(col[0])].c_str(), &end, 10);
+    if (cells[static_cast<std::size_t>(col[0])].empty() || *end != '\0' || errno != 0)
+      throw FormatError(path + ":" + std::to_string(lineno) + ": utime '" +
+                        cells[static_cast<std::size_t>(col[0])] + "' is not an integer (microseconds)");
+    if (t < last) throw FormatError(path + ":" + std::to_string(lineno) + ": utime decreases");
+    last = t;
+    const int site = find_site(sites, cells[static_cast<std::size_t>(col[1])]);
+    if (site < 0) continue;
+    ReplayRecord r;
+    r.utime = t;
+    r.site = site;
+    for (int k = 0; k < 3; ++k) {
+      const std::string& c = cells[static_cast<std::size_t>(col[2 + k])];
+      const double v = std::strtod(c.c_str(), &end);
+      if (c.empty() || *end != '\0' || !std::isfinite(v))
+        throw FormatError(path + ":" + std::to_string(lineno) + ": " + names[2 + k] + " '" + c +
+                          "' is not a finite number (radians)");
+      r.ypr[k] = v;
+    }
+    out.push_back(r);
+  }
+  if (out.empty()) throw FormatError(path + ": no rows for any configured site");
+  return out;
+}
+
+std::vector<ReplayRecord> load_sensor_frames_lcm_log(const std::string& path, const std::string& channel,
+                                                     const std::vector<std::string>& sites) {
+  lcm::LogFile log(path, "r");
+  if (!log.good()) throw FormatError(path + ": cannot open the LCM log");
+  std::vector<ReplayRecord> out;
+  std::vector<std::int64_t> last(sites.size(), 0);
+  long events = 0;
+  while (const lcm::LogEvent* ev = log.readNextEvent()) {
+    ++events;
+    if (ev->channel != channel) continue;
+    imupose::sensor_frame_t m;
+    if (m.decode(ev->data, 0, static_cast<int>(ev->datalen)) < 0)
+      throw FormatError(path + ": event " + std::to_string(events) + " on " + channel +
+                        " is not an imupose.sensor_frame_t");
+    for (int s = 0; s < m.num_sites; ++s) {
+      const int site = find_site(sites, m.site_names[static_cast<std::size_t>(s)]);
+      if (site < 0) continue;
+      const std::int64_t t = m.sample_utime[static_cast<std::size_t>(s)];
+      if (t == 0 || t == last[static_cast<std::size_t>(site)]) continue;
+      last[static_cast<std::size_t>(site)] = t;
+      ReplayRecord r;
+      r.utime = t;
+      r.site = site;
+      r.ypr = Eigen::Vector3d(m.yaw[static_cast<std::size_t>(s)], m.pitch[static_cast<std::size_t>(s)],
+                              m.roll[static_cast<std::size_t>(s)]);
+      out.push_back(r);
+    }
+  }
+  if (out.empty())
+    throw FormatError(path + ": no imupose.sensor_frame_t samples for the configured sites on channel " +
+                      channel);
+  std::stable_sort(out.begin(), out.end(),
+                   [](const ReplayRecord& a, const ReplayRecord& b) { return a.utime < b.utime; });
+  return out;
+}
+
+ReplaySource::ReplaySource(std::string name, std::vector<ReplayRecord> records, double speed, bool loop,
+                           const Clock& clock)
+    : name_(std::move(name)), records_(std::move(records)), speed_(speed), loop_(loop), clock_(&clock) {
+  if (records_.empty()) throw InvalidArgument(name_ + ": no records to replay");
+  if (!(speed_ >= 0.0) || !std::isfinite(speed_))
+    throw InvalidArgument(name_ + ": speed must be >= 0 (0 = as fast as possible)");
+  for (std::size_t i = 1; i < records_.size(); ++i)
+    if (records_[i].utime < records_[i - 1].utime)
+      throw InvalidArgument(name_ + ": record times decrease at " + std::to_string(i));
+  const std::int64_t dur = records_.back().utime - records_.front().utime;
+  const std::int64_t period =
+      records_.size() > 1 ? std::max<std::int64_t>(1, dur / static_cast<std::int64_t>(records_.size() - 1))
+                          : 1;
+  span_ = dur + period;
+}
+
+void ReplaySource::open() {
+  next_ = 0;
+  pass_offset_ = 0;
+  finished_ = false;
+  t_start_ = clock_->now_us();
+  state_ = SourceState::kOpen;
+}
+
+std::int64_t ReplaySource::next_due() const noexcept {
+  if (next_ >= records_.size()) return INT64_MAX;
+  const double rel = static_cast<double>(records_[next_].utime - records_.front().utime + pass_offset_) /
+                     (speed_ > 0 ? speed_ : 1.0);
+  return t_start_ + static_cast<std::int64_t>(std::llround(rel));
+}
+
+int ReplaySource::poll_timeout_ms() const noexcept {
+  if (state_ != SourceState::kOpen || finished_) return -1;
+  if (speed_ == 0.0) return 0;
+  const std::int64_t dt = next_due() - clock_->now_us();
+  if (dt <= 0) return 0;
+  return static_cast<int>(std::min<std::int64_t>((dt + 999) / 1000, 1000));
+}
+
+void ReplaySource::read_available(std::vector<SiteSample>& out) noexcept {
+  if (state_ != SourceState::kOpen || finished_) return;
+  const std::int64_t now = clock_->now_us();
+  std::size_t emitted = 0;
+  while (!finished_) {
+    if (next_ >= records_.size()) {
+      if (!loop_) {
+        finished_ = true;
+        break;
+      }
+      next_ = 0;
+      pass_offset_ += span_;
+    }
+    const ReplayRecord& r = records_[next_];
+    SiteSample s;
+    s.site = r.site;
+    s.ypr = r.ypr;
+    if (speed_ == 0.0) {
+      if (emitted == kBatch) break;
+      s.utime = r.utime + pass_offset_;
+    } else {
+      const std::int64_t due = next_due();
+      if (due > now) break;
+      s.utime = due;
+    }
+    out.push_back(s);
+    ++next_;
+    ++emitted;
+    ++counters_.packets;
+    ++counters_.bytes;
+  }
+}
+
+}  // namespace imupose

@@ -1,0 +1,92 @@
+// poseserver's configuration: one YAML file read with OpenCV's FileStorage.
+//
+// Every validation error is an imupose::FormatError whose message starts with "<file>: <key>:" (key as
+// a path, e.g. "sensors[2].site"), says what was found and what was expected. Relative paths (model,
+// replay logs, calibration file) are resolved against the config file's folder. The reference of every
+// key is docs/poseserver.md.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace imupose::server {
+
+/// One sensor input. `type` selects the factory (sensor_registry.hpp): "rvc_tty", "rvc_serial",
+/// "replay", "lcm_log", or a type another module registers (e.g. "hid"). `params` keeps the remaining
+/// scalar keys as text (nested maps flattened with '.'); the factory validates them.
+struct SensorConfig {
+  std::string type;
+  std::vector<std::string> sites;  ///< "site: x" or "sites: [a, b]" (hubs, replay logs)
+  std::map<std::string, std::string> params;
+  std::string key;  ///< "sensors[i]", for messages
+
+  /// A param, or `fallback` when absent.
+  [[nodiscard]] std::string get(const std::string& name, const std::string& fallback = "") const;
+  [[nodiscard]] bool has(const std::string& name) const { return params.count(name) != 0; }
+  /// Numeric params; throw FormatError naming "<key>.<name>" when not a number or out of [lo, hi].
+  [[nodiscard]] double get_double(const std::string& name, double fallback, double lo, double hi) const;
+  [[nodiscard]] int get_int(const std::string& name, int fallback, int lo, int hi) const;
+  std::string config_path;  ///< for messages
+};
+
+enum class TriggerMode { kRate, kMaster };
+
+struct OutputConfig {
+  TriggerMode trigger = TriggerMode::kRate;
+  double rate_hz = 100.0;
+  std::string master_site;  ///< kMaster: the site whose samples trigger frames
+};
+
+struct LcmConfig {
+  std::string url = "udpm://239.255.76.67:7667?ttl=0";
+  std::string pose_channel = "IMUPOSE_POSE";
+  std::string sensor_channel = "IMUPOSE_SENSORS";  ///< sensor_frame_t; empty: not published
+  std::string status_channel = "IMUPOSE_STATUS";
+  std::string skeleton_channel = "IMUPOSE_SKELETON";
+  std::string calibrate_channel = "IMUPOSE_CALIBRATE";  ///< commands in; empty: not subscribed
+};
+
+struct TimeoutConfig {
+  std::int64_t degraded_us = 50000;         ///< site older than this: frame flagged degraded
+  std::int64_t hold_us = 500000;            ///< older than this: value no longer used (no pose)
+  std::int64_t reconnect_min_us = 100000;   ///< first retry after a loss
+  std::int64_t reconnect_max_us = 5000000;  ///< backoff doubles up to this
+};
+
+struct CalibrationConfig {
+  bool on_start = false;
+  double duration_s = 3.0;
+  std::string file;  ///< offsets persisted here (loaded at start if present); empty: not persisted
+  /// Per site: the orientation the sensor should report in the reference pose [yaw, pitch, roll] rad
+  /// (yaw is ignored: heading depends on where the wearer faces). Missing sites: zero.
+  std::map<std::string, std::vector<double>> reference_ypr;
+};
+
+struct ServerConfig {
+  std::string path;                ///< the config file itself
+  std::string model_path;          ///< resolved
+  std::vector<std::string> sites;  ///< body sites in model input order
+  std::vector<SensorConfig> sensors;
+  OutputConfig output;
+  LcmConfig lcm;
+  TimeoutConfig timeouts;
+  CalibrationConfig calibration;
+  std::string log_level = "info";
+
+  /// Index of a site name, -1 when unknown.
+  [[nodiscard]] int site_index(const std::string& name) const;
+};
+
+/// Reads and validates (structure, ranges, cross references: every sensor site is a configured site,
+/// every configured site is served by exactly one sensor, the master site exists). Does not open the
+/// model or any device. Throws FormatError.
+ServerConfig load_server_config(const std::string& path);
+/// Same from YAML text (path used for messages and for resolving relative paths).
+ServerConfig parse_server_config(const std::string& yaml, const std::string& path);
+
+/// `p` resolved against the folder of `config_path` unless absolute or empty.
+std::string resolve_relative(const std::string& config_path, const std::string& p);
+
+}  // namespace imupose::server

@@ -1,0 +1,164 @@
+#include "server/config.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "imupose/error.hpp"
+#include "server/sensor_factory.hpp"
+
+namespace {
+
+using namespace imupose;
+using namespace imupose::server;
+
+const char* kGood = R"(
+model: models/demo.imp
+sites: [left_forearm, right_forearm, left_shin, right_shin]
+sensors:
+  - { type: rvc_tty, site: left_forearm, path: /dev/ttyUSB0 }
+  - { type: rvc_serial, site: right_forearm, usb_serial: "A1B2", baud: 115200 }
+  - { type: rvc_tty, site: left_shin, path: /tmp/pty2 }
+  - { type: rvc_tty, site: right_shin, path: /tmp/pty3 }
+output: { trigger: master, master_site: left_shin, rate_hz: 120 }
+lcm: { url: "udpm://239.255.76.67:7667?ttl=0", pose_channel: MY_POSE }
+timeouts: { degraded_ms: 30, hold_ms: 250 }
+calibration:
+  on_start: 1
+  duration_s: 2.5
+  file: cal.yaml
+  reference: { left_forearm: [0, 90, 0] }
+)";
+
+std::string message_of(const std::string& yaml) {
+  try {
+    (void)parse_server_config(yaml, "/etc/imupose/test.yaml");
+  } catch (const FormatError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto p = s.find(from);
+  EXPECT_NE(p, std::string::npos) << from;
+  if (p != std::string::npos) s.replace(p, from.size(), to);
+  return s;
+}
+
+TEST(ServerConfig, ParsesEverySection) {
+  const ServerConfig c = parse_server_config(kGood, "/etc/imupose/test.yaml");
+  EXPECT_EQ(c.model_path, "/etc/imupose/models/demo.imp");  // relative to the config file
+  ASSERT_EQ(c.sites.size(), 4u);
+  EXPECT_EQ(c.site_index("left_shin"), 2);
+  ASSERT_EQ(c.sensors.size(), 4u);
+  EXPECT_EQ(c.sensors[0].type, "rvc_tty");
+  EXPECT_EQ(c.sensors[0].get("path"), "/dev/ttyUSB0");
+  EXPECT_EQ(c.sensors[1].get("usb_serial"), "A1B2");
+  EXPECT_EQ(c.sensors[1].get_int("baud", 0, 0, 1000000), 115200);
+  EXPECT_EQ(c.output.trigger, TriggerMode::kMaster);
+  EXPECT_EQ(c.output.master_site, "left_shin");
+  EXPECT_DOUBLE_EQ(c.output.rate_hz, 120.0);
+  EXPECT_EQ(c.lcm.pose_channel, "MY_POSE");
+  EXPECT_EQ(c.lcm.status_channel, "IMUPOSE_STATUS");  // default kept
+  EXPECT_EQ(c.timeouts.degraded_us, 30000);
+  EXPECT_EQ(c.timeouts.hold_us, 250000);
+  EXPECT_TRUE(c.calibration.on_start);
+  EXPECT_DOUBLE_EQ(c.calibration.duration_s, 2.5);
+  EXPECT_EQ(c.calibration.file, "/etc/imupose/cal.yaml");
+  ASSERT_EQ(c.calibration.reference_ypr.count("left_forearm"), 1u);
+  EXPECT_NEAR(c.calibration.reference_ypr.at("left_forearm")[1], EIGEN_PI / 2, 1e-15);
+}
+
+TEST(ServerConfig, ErrorsNameTheKey) {
+  const std::string g = kGood;
+  struct Case {
+    std::string yaml;
+    std::string expect;
+  };
+  const Case cases[] = {
+      {replace(g, "model: models/demo.imp\n", ""), "test.yaml: model: missing"},
+      {replace(g, "site: right_shin", "site: left_knee"), "sensors[3].site: unknown site 'left_knee'"},
+      {replace(g, "site: right_shin", "site: left_shin"),
+       "sensors[3].site: site 'left_shin' is already served by sensors[2]"},
+      {replace(g, "rate_hz: 120", "rate_hz: 0"), "output.rate_hz: value 0 out of range"},
+      {replace(g, "rate_hz: 120", "rate_hz: fast"),
+       "output.rate_hz: found the string 'fast', expected a number"},
+      {replace(g, "trigger: master", "trigger: sometimes"),
+       "output.trigger: 'sometimes', expected 'rate' or 'master'"},
+      {replace(g, "master_site: left_shin", "master_site: nose"), "output.master_site: unknown site 'nose'"},
+      {replace(g, "hold_ms: 250", "hold_ms: 10"), "timeouts.hold_ms: shorter than timeouts.degraded_ms"},
+      {replace(g, "degraded_ms: 30", "degraded_msec: 30"), "timeouts.degraded_msec: unknown key"},
+      {replace(g, "on_start: 1", "on_start: perhaps"), "calibration.on_start: found the string 'perhaps'"},
+      {replace(g, "[0, 90, 0]", "[0, 90]"), "calibration.reference.left_forearm: found a sequence"},
+      {replace(g, "sites: [left_forearm, right_forearm, left_shin, right_shin]",
+               "sites: [left_forearm, left_forearm]"),
+       "sites[1]: duplicate site 'left_forearm'"},
+      {replace(g, "  - { type: rvc_tty, site: right_shin, path: /tmp/pty3 }\n", ""),
+       "sites[3]: site 'right_shin' is served by no sensor"},
+      {replace(g, "{ type: rvc_tty, site: left_forearm, path: /dev/ttyUSB0 }",
+               "{ site: left_forearm, path: /dev/ttyUSB0 }"),
+       "sensors[0].type: missing"},
+      {replace(g, "lcm:", "lcmm:"), "lcmm: unknown key"},
+      {"model: [1, 2\n", "test.yaml: not a valid YAML file"},
+  };
+  for (const auto& c : cases) {
+    const std::string m = message_of(c.yaml);
+    EXPECT_NE(m.find(c.expect), std::string::npos) << "expected '" << c.expect << "' in: " << m;
+  }
+}
+
+TEST(ServerConfig, MissingFileNamesIt) {
+  try {
+    (void)load_server_config("/nonexistent/poseserver.yaml");
+    FAIL();
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/poseserver.yaml"), std::string::npos);
+  }
+}
+
+TEST(SensorFactory, ValidatesParamsWithoutOpening) {
+  const ServerConfig c = parse_server_config(kGood, "/etc/imupose/test.yaml");
+  // /dev/ttyUSB0 does not exist here: constructing must not open it.
+  auto src = make_sensor_source(c.sensors[0], c, SystemClock::instance());
+  ASSERT_TRUE(src);
+  EXPECT_EQ(src->state(), SourceState::kClosed);
+  EXPECT_EQ(src->name(), "rvc:tty:/dev/ttyUSB0");
+
+  ServerConfig bad = c;
+  bad.sensors[0].params["bauds"] = "9600";
+  try {
+    (void)make_sensor_source(bad.sensors[0], bad, SystemClock::instance());
+    FAIL();
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("sensors[0].bauds: unknown key for type 'rvc_tty'"),
+              std::string::npos)
+        << e.what();
+  }
+  bad = c;
+  bad.sensors[0].params["baud"] = "12345";
+  EXPECT_THROW((void)make_sensor_source(bad.sensors[0], bad, SystemClock::instance()), FormatError);
+  bad = c;
+  bad.sensors[0].type = "carrier_pigeon";
+  try {
+    (void)make_sensor_source(bad.sensors[0], bad, SystemClock::instance());
+    FAIL();
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("sensors[0].type: unknown sensor type 'carrier_pigeon'"),
+              std::string::npos);
+  }
+  bad = c;
+  bad.sensors[1].params["port"] = "/dev/ttyUSB9";
+  EXPECT_THROW((void)make_sensor_source(bad.sensors[1], bad, SystemClock::instance()), FormatError);
+}
+
+TEST(SensorFactory, RegisteredTypeIsUsed) {
+  register_sensor_factory("test_null",
+                          [](const SensorConfig&, const std::vector<int>&, const ServerConfig&,
+                             const Clock&) -> std::unique_ptr<SensorSource> { return nullptr; });
+  const auto types = sensor_types();
+  EXPECT_NE(std::find(types.begin(), types.end(), "test_null"), types.end());
+  EXPECT_NE(std::find(types.begin(), types.end(), "rvc_tty"), types.end());
+}
+
+}  // namespace

@@ -1,0 +1,273 @@
+// The daemon in-process: replay input → frames → fake estimator → pose_t/sensor_frame_t/status_t on a
+// memq:// LCM instance, reload with a corrupt model, calibration requests, stop. No timed tests: the
+// replay runs as fast as possible in recorded time with the master trigger.
+#include <gtest/gtest.h>
+#include <unistd.h>
+#include <lcm/lcm-cpp.hpp>
+
+#include <imupose/pose_t.hpp>
+#include <imupose/sensor_frame_t.hpp>
+#include <imupose/skeleton_t.hpp>
+#include <imupose/status_t.hpp>
+
+#include <spdlog/sinks/null_sink.h>
+#include <spdlog/sinks/ostream_sink.h>
+#include <spdlog/spdlog.h>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "fake_estimator.hpp"
+#include "imupose/error.hpp"
+#include "server/server.hpp"
+
+namespace {
+
+using namespace imupose;
+using namespace imupose::server;
+
+struct Collector {
+  std::vector<imupose::pose_t> poses;
+  std::vector<imupose::sensor_frame_t> frames;
+  std::vector<imupose::status_t> status;
+  std::vector<imupose::skeleton_t> skeletons;
+  void on_pose(const lcm::ReceiveBuffer*, const std::string&, const imupose::pose_t* m) {
+    poses.push_back(*m);
+  }
+  void on_frame(const lcm::ReceiveBuffer*, const std::string&, const imupose::sensor_frame_t* m) {
+    frames.push_back(*m);
+  }
+  void on_status(const lcm::ReceiveBuffer*, const std::string&, const imupose::status_t* m) {
+    status.push_back(*m);
+  }
+  void on_skel(const lcm::ReceiveBuffer*, const std::string&, const imupose::skeleton_t* m) {
+    skeletons.push_back(*m);
+  }
+};
+
+class ServerLcm : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = testing::TempDir() + "imupose_server_" + std::to_string(getpid()) + "_" +
+           ::testing::UnitTest::GetInstance()->current_test_info()->name() + "/";
+    ASSERT_EQ(system(("mkdir -p " + dir_).c_str()), 0);
+    std::ofstream log(dir_ + "log.csv");
+    log << "utime,site,yaw,pitch,roll\n";
+    // Two sites at different rates: a at 100 Hz, b at 50 Hz (independent clocks).
+    for (int i = 0; i < 200; ++i) {
+      log << 1'000'000 + 10'000 * i << ",a," << 0.01 * i << "," << 0.3 * std::sin(0.05 * i) << "," << 0.2
+          << "\n";
+      if (i % 2 == 1)
+        log << 1'000'000 + 10'000 * i + 3000 << ",b," << 0.0 << "," << -0.1 << "," << 0.4 * std::cos(0.1 * i)
+            << "\n";
+    }
+    log.close();
+    test::write_fake_model(dir_ + "model.fake", 2);
+    write_config("master", "a");
+    lcm_ = std::make_shared<lcm::LCM>("memq://");
+    ASSERT_TRUE(lcm_->good());
+    lcm_->subscribe("IMUPOSE_POSE", &Collector::on_pose, &got_);
+    lcm_->subscribe("IMUPOSE_SENSORS", &Collector::on_frame, &got_);
+    lcm_->subscribe("IMUPOSE_STATUS", &Collector::on_status, &got_);
+    lcm_->subscribe("IMUPOSE_SKELETON", &Collector::on_skel, &got_);
+    log_stream_ = std::make_shared<std::ostringstream>();
+    logger_ = std::make_shared<spdlog::logger>(
+        "test", std::make_shared<spdlog::sinks::ostream_sink_mt>(*log_stream_));
+  }
+  void TearDown() override { (void)system(("rm -rf " + dir_).c_str()); }
+
+  void write_config(const std::string& trigger, const std::string& master, const std::string& extra = "") {
+    std::ofstream c(dir_ + "server.yaml");
+    c << "model: model.fake\nsites: [a, b]\nsensors:\n  - { type: replay, sites: [a, b], path: log.csv, "
+         "speed: 0 }\n"
+      << "output: { trigger: " << trigger << ", master_site: " << master << " }\n"
+      << "timeouts: { degraded_ms: 15, hold_ms: 100 }\n"
+      << extra;
+  }
+
+  ServerOptions options() {
+    ServerOptions o;
+    o.clock = &clock_;
+    o.loader = test::load_fake_model;
+    o.logger = logger_;
+    o.handle_signals = false;
+    o.lcm = lcm_;
+    return o;
+  }
+
+  void pump(Server& s, int rounds) {
+    for (int i = 0; i < rounds; ++i) {
+      s.run_once(0);
+      while (lcm_->handleTimeout(0) > 0) {
+      }
+    }
+  }
+
+  std::string dir_;
+  ManualClock clock_{5'000'000'000};
+  std::shared_ptr<lcm::LCM> lcm_;
+  Collector got_;
+  std::shared_ptr<std::ostringstream> log_stream_;
+  std::shared_ptr<spdlog::logger> logger_;
+};
+
+TEST_F(ServerLcm, PosesEqualOfflineEstimatorOnPublishedFrames) {
+  Server s(dir_ + "server.yaml", options());
+  s.open_sources();
+  pump(s, 10);
+  // 200 samples of the master site 'a'; the first two come before b's first sample (at 1.013 s):
+  // b missing → not estimated.
+  ASSERT_EQ(got_.poses.size(), 198u);
+  ASSERT_EQ(got_.poses.size(), got_.frames.size());
+  EXPECT_EQ(s.stats().frames_unusable, 2u);
+  test::FakeEstimator offline(2, FeatureRepresentation::kPitchRoll, "offline");
+  PoseOutput out = offline.make_output();
+  SensorFeatures features(FeatureRepresentation::kPitchRoll, 2);
+  Eigen::VectorXd x(4);
+  for (std::size_t k = 0; k < got_.poses.size(); ++k) {
+    const auto& p = got_.poses[k];
+    const auto& f = got_.frames[k];
+    ASSERT_EQ(p.seq, static_cast<std::int64_t>(k));
+    ASSERT_EQ(f.seq, p.seq);
+    Eigen::Matrix3Xd ypr(3, 2);
+    for (int site = 0; site < 2; ++site)
+      ypr.col(site) = Eigen::Vector3d(f.yaw[site], f.pitch[site], f.roll[site]);
+    features.compute(ypr, x);
+    offline.compute(x, out);
+    ASSERT_EQ(p.num_joints, 5);
+    for (int j = 0; j < 5; ++j)
+      ASSERT_EQ(p.joint_angles[static_cast<std::size_t>(j)], out.mean(j)) << "frame " << k;
+    ASSERT_EQ(p.variance[0], out.variance(0));
+    ASSERT_EQ(p.frame_class, out.frame_class);
+    ASSERT_EQ(p.activity_weights[1], out.activity_weights(1));
+    EXPECT_EQ(p.utime, std::max(f.sample_utime[0], f.sample_utime[1]));
+    EXPECT_TRUE(p.status & imupose::pose_t::STATUS_UNCALIBRATED);
+  }
+  // Frames are taken on 'a' (recorded time): 'a' age 0, 'b' (50 Hz, 3 ms offset) age 7 or 17 ms.
+  const auto& f = got_.frames[10];
+  EXPECT_EQ(f.age_us[0], 0);
+  EXPECT_TRUE(f.age_us[1] == 7000 || f.age_us[1] == 17000) << f.age_us[1];
+  // degraded_ms 15: b is degraded on every other frame.
+  std::size_t degraded = 0;
+  for (const auto& p : got_.poses) degraded += (p.degraded_sites == 0b10) ? 1 : 0;
+  EXPECT_NEAR(static_cast<double>(degraded), got_.poses.size() / 2.0, 2.0);
+  EXPECT_EQ(s.stats().frames_degraded, degraded);
+  // Skeleton and status at start.
+  ASSERT_GE(got_.skeletons.size(), 1u);
+  EXPECT_EQ(got_.skeletons[0].joint_names[4], "joint4");
+  EXPECT_EQ(got_.skeletons[0].site_names[1], "b");
+  EXPECT_EQ(got_.skeletons[0].representation, "pitch_roll");
+  ASSERT_GE(got_.status.size(), 1u);
+  EXPECT_EQ(got_.status[0].num_sensors, 1);
+}
+
+TEST_F(ServerLcm, StopRequestEndsRun) {
+  Server s(dir_ + "server.yaml", options());
+  s.request_stop();
+  EXPECT_EQ(s.run(), 0);  // returns at once: the request is already pending
+  EXPECT_TRUE(s.stopping());
+  EXPECT_NE(log_stream_->str().find("shutdown"), std::string::npos);
+}
+
+TEST_F(ServerLcm, ReloadWithCorruptModelKeepsRunning) {
+  Server s(dir_ + "server.yaml", options());
+  s.open_sources();
+  pump(s, 2);
+  const auto before = got_.poses.size();
+  std::ofstream(dir_ + "model.fake") << "garbage";
+  s.request_reload();
+  pump(s, 1);
+  EXPECT_EQ(s.stats().reload_failures, 1u);
+  EXPECT_EQ(s.stats().reloads, 0u);
+  EXPECT_NE(log_stream_->str().find("reload_failed"), std::string::npos);
+  EXPECT_NE(log_stream_->str().find("model.fake: not a fake model file"), std::string::npos);
+  pump(s, 3);
+  EXPECT_GT(got_.poses.size(), before);  // the old runtime kept publishing
+  // A valid new config + model takes over.
+  test::write_fake_model(dir_ + "model.fake", 2, "gravity");
+  s.request_reload();
+  pump(s, 1);
+  EXPECT_EQ(s.stats().reloads, 1u);
+  got_.poses.clear();
+  pump(s, 5);
+  ASSERT_FALSE(got_.poses.empty());
+  EXPECT_NE(log_stream_->str().find("representation=gravity"), std::string::npos);
+}
+
+TEST_F(ServerLcm, ReloadWithBadConfigKeepsOld) {
+  Server s(dir_ + "server.yaml", options());
+  s.open_sources();
+  std::ofstream(dir_ + "server.yaml") << "model: model.fake\nsites: [a, b]\nsensors: []\n";
+  s.request_reload();
+  pump(s, 1);
+  EXPECT_EQ(s.stats().reload_failures, 1u);
+  EXPECT_NE(log_stream_->str().find("sensors: empty"), std::string::npos);
+  EXPECT_EQ(s.config().sites.size(), 2u);
+}
+
+TEST_F(ServerLcm, CalibrationRequestFlagsPosesAndAppliesOffsets) {
+  write_config("master", "a", "calibration: { duration_s: 0.5, file: cal.yaml }\n");
+  Server s(dir_ + "server.yaml", options());
+  s.open_sources();
+  s.request_calibration(0.0);
+  pump(s, 1);  // the request is handled at the end of the round
+  EXPECT_TRUE(s.calibrating());
+  got_.poses.clear();
+  pump(s, 1);
+  ASSERT_FALSE(got_.poses.empty());
+  EXPECT_TRUE(got_.poses.back().status & imupose::pose_t::STATUS_CALIBRATING);
+  clock_.advance(600'000);  // calibration time is host time
+  pump(s, 2);
+  EXPECT_FALSE(s.calibrating());
+  EXPECT_EQ(s.stats().calibrations, 1u);
+  EXPECT_NE(log_stream_->str().find("calibration_saved"), std::string::npos);
+  EXPECT_EQ(access((dir_ + "cal.yaml").c_str(), R_OK), 0);
+  got_.poses.clear();
+  pump(s, 2);
+  ASSERT_FALSE(got_.poses.empty());
+  EXPECT_FALSE(got_.poses.back().status & imupose::pose_t::STATUS_UNCALIBRATED);
+}
+
+TEST_F(ServerLcm, CheckConfigValidatesModelDimensions) {
+  EXPECT_NO_THROW(check_server_config(dir_ + "server.yaml", test::load_fake_model));
+  test::write_fake_model(dir_ + "model.fake", 3);
+  try {
+    check_server_config(dir_ + "server.yaml", test::load_fake_model);
+    FAIL();
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("sites: 2 sites give 4 features"), std::string::npos) << e.what();
+  }
+  std::remove((dir_ + "model.fake").c_str());
+  EXPECT_THROW(check_server_config(dir_ + "server.yaml", test::load_fake_model), FormatError);
+}
+
+TEST_F(ServerLcm, RateTriggerOnManualClock) {
+  // Replay at recorded speed on the manual clock: the output rate (100 Hz) follows host time.
+  std::ofstream c(dir_ + "server.yaml");
+  c << "model: model.fake\nsites: [a, b]\nsensors:\n  - { type: replay, sites: [a, b], path: log.csv, speed: "
+       "1 }\n"
+    << "output: { trigger: rate, rate_hz: 100 }\ntimeouts: { degraded_ms: 25, hold_ms: 100 }\n";
+  c.close();
+  Server s(dir_ + "server.yaml", options());
+  s.open_sources();
+  pump(s, 1);
+  for (int i = 0; i < 50; ++i) {
+    clock_.advance(10'000);
+    pump(s, 1);
+  }
+  EXPECT_EQ(got_.poses.size() + s.stats().frames_unusable, 50u);
+  ASSERT_GE(got_.poses.size(), 48u);
+  EXPECT_EQ(got_.poses.back().degraded_sites, 0);
+  // The replay stops after 2 s of log; frames then degrade and, past hold_ms, stop.
+  clock_.advance(2'000'000);
+  pump(s, 1);
+  for (int i = 0; i < 20; ++i) {
+    clock_.advance(10'000);
+    pump(s, 1);
+  }
+  EXPECT_GT(s.stats().frames_unusable, 10u);
+  EXPECT_NE(log_stream_->str().find("frames_suspended"), std::string::npos);
+}
+
+}  // namespace
