@@ -217,7 +217,9 @@ std::vector<std::string> validate_manifest(Manifest& m, const ManifestOptions& o
   std::vector<std::string> problems;
   std::vector<std::string> allowed = m.activities;
   allowed.insert(allowed.end(), options.known_activities.begin(), options.known_activities.end());
-  const int min_frames = std::max(options.min_frames, m.min_frames);
+  const int min_frames = options.min_frames >= 0 ? options.min_frames
+                         : m.min_frames >= 0     ? m.min_frames
+                                                 : ManifestOptions::kDefaultMinFrames;
   const std::string dir = fs::path(m.path).parent_path().string();
   std::vector<std::string> sequences;
   for (ManifestEntry& e : m.entries) {

@@ -8,7 +8,7 @@
 //   data_root: "../../../shared/data"   # optional; relative to the manifest's folder; default "."
 //   body_model_dir: "../body"           # optional; where skeleton names resolve (<dir>/<name>.yaml)
 //   activities: [ walk, run, dribble ]  # optional; entries with another activity are an error
-//   min_frames: 20                      # optional; shorter takes are an error (see ManifestOptions)
+//   min_frames: 20                      # optional (default 20); shorter takes are an error
 //   entries:
 //     - { file: "cmu-mb/walking/07_01.bvh", actor: "07", activity: walk, skeleton: cmu_cgspeed }
 //     - { file: "x.bvh", actor: a, activity: run, skeleton: "my/body.yaml", sensor_log: "x.csv",
