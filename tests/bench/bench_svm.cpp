@@ -1,0 +1,143 @@
+// SVM training and per-frame classification speed.
+//
+// Training data: 6 classes x 3000 frames x 8 features, overlapping Gaussian clusters. When
+// IMUPOSE_SVM_BENCH_DATA names a file written by tests/peer/bench_svm_vs_libsvm.py, that file is used, so
+// the script can time libsvm on exactly the same data in the same run and print the ratio; otherwise
+// an equivalent set is generated here (fixed seed). Features are standardised before timing starts.
+#include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <random>
+#include <string>
+
+#include "imupose/standardizer.hpp"
+#include "imupose/svm_model.hpp"
+
+namespace {
+
+struct BenchData {
+  Eigen::MatrixXd train_x;
+  Eigen::VectorXi train_label;
+  Eigen::MatrixXd test_x;
+  Eigen::VectorXi test_label;
+  int classes = 6;
+  std::string source;
+};
+
+bool read_file(const std::string& path, BenchData& d) {
+  std::ifstream in(path);
+  int n_train = 0;
+  int n_test = 0;
+  int dim = 0;
+  if (!(in >> n_train >> n_test >> dim >> d.classes)) return false;
+  auto read = [&](Eigen::MatrixXd& x, Eigen::VectorXi& lab, int n) {
+    x.resize(n, dim);
+    lab.resize(n);
+    for (int i = 0; i < n; ++i) {
+      in >> lab(i);
+      for (int k = 0; k < dim; ++k) in >> x(i, k);
+    }
+  };
+  read(d.train_x, d.train_label, n_train);
+  read(d.test_x, d.test_label, n_test);
+  d.source = path;
+  return static_cast<bool>(in);
+}
+
+void generate(BenchData& d) {
+  std::mt19937 rng(1);
+  std::normal_distribution<double> n01;
+  const int k = 6;
+  const int dim = 8;
+  Eigen::MatrixXd centres(k, dim);
+  for (int c = 0; c < k; ++c)
+    for (int j = 0; j < dim; ++j) centres(c, j) = 1.5 * n01(rng);
+  auto make = [&](Eigen::MatrixXd& x, Eigen::VectorXi& lab, int per) {
+    x.resize(k * per, dim);
+    lab.resize(k * per);
+    for (int c = 0; c < k; ++c)
+      for (int i = 0; i < per; ++i) {
+        for (int j = 0; j < dim; ++j) x(c * per + i, j) = centres(c, j) + n01(rng);
+        lab(c * per + i) = c;
+      }
+  };
+  make(d.train_x, d.train_label, 3000);
+  make(d.test_x, d.test_label, 500);
+  d.source = "generated";
+}
+
+const BenchData& data() {
+  static const BenchData d = [] {
+    BenchData b;
+    const char* path = std::getenv("IMUPOSE_SVM_BENCH_DATA");
+    if (path == nullptr || !read_file(path, b)) generate(b);
+    const imupose::Standardizer s = imupose::Standardizer::fit(b.train_x);
+    b.train_x = s.apply(b.train_x);
+    b.test_x = s.apply(b.test_x);
+    return b;
+  }();
+  return d;
+}
+
+std::vector<std::string> class_names(int n) {
+  std::vector<std::string> v;
+  for (int k = 0; k < n; ++k) v.push_back("c" + std::to_string(k));
+  return v;
+}
+
+// Six one-vs-all problems, C = 1, gamma = 1/d (libsvm defaults), epsilon 1e-3, 100 MB cache, shrinking.
+void BM_TrainSixOneVsAll(benchmark::State& state) {
+  const BenchData& d = data();
+  imupose::OneVsAllOptions o;
+  o.c = 1.0;
+  o.gamma = 1.0 / static_cast<double>(d.train_x.cols());
+  o.epsilon = 1e-3;
+  o.cache_bytes = 100U << 20U;
+  o.threads = static_cast<unsigned>(state.range(0));
+  imupose::SvmModel m;
+  imupose::OneVsAllReport rep;
+  for (auto _ : state) {
+    m = imupose::train_one_vs_all(d.train_x, d.train_label, class_names(d.classes), o, &rep);
+    benchmark::DoNotOptimize(m.bias.data());
+  }
+  imupose::SvmWorkspace ws = m.workspace();
+  int correct = 0;
+  for (Eigen::Index i = 0; i < d.test_x.rows(); ++i)
+    if (m.predict(d.test_x.row(i).transpose(), ws) == d.test_label(i)) ++correct;
+  std::int64_t iterations = 0;
+  for (const auto& r : rep.machines) iterations += r.iterations;
+  state.counters["test_accuracy"] = static_cast<double>(correct) / static_cast<double>(d.test_x.rows());
+  state.counters["union_sv"] = static_cast<double>(m.num_support_vectors());
+  state.counters["smo_iterations"] = static_cast<double>(iterations);
+  state.counters["frames"] = static_cast<double>(d.train_x.rows());
+  state.SetLabel(d.source);
+}
+BENCHMARK(BM_TrainSixOneVsAll)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3);
+
+// Per-frame classification with a given number of support vectors (union), 6 classes, d = 8.
+void BM_ClassifyFrame(benchmark::State& state) {
+  const Eigen::Index s = state.range(0);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n01;
+  imupose::SvmModel m;
+  m.class_names = class_names(6);
+  m.gamma = 0.125;
+  m.c = 1;
+  m.support_vectors = Eigen::MatrixXd::NullaryExpr(s, 8, [&] { return n01(rng); });
+  m.coefficients = Eigen::MatrixXd::NullaryExpr(s, 6, [&] { return n01(rng); });
+  m.bias = Eigen::VectorXd::Zero(6);
+  m.standardizer = imupose::Standardizer::fit(m.support_vectors);
+  m.validate();
+  imupose::SvmWorkspace ws = m.workspace();
+  Eigen::VectorXd x = Eigen::VectorXd::NullaryExpr(8, [&] { return n01(rng); });
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(m.predict(x, ws));
+    x(0) += 1e-9;
+  }
+}
+BENCHMARK(BM_ClassifyFrame)->Arg(500)->Arg(2000)->Arg(4000)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
