@@ -41,7 +41,7 @@ def make_data(path, seed=1, classes=6, per_train=3000, per_test=500, d=8):
     return xtr, ltr, xte, lte
 
 
-def libsvm_run(xtr, ltr, xte, lte, classes, repeats):
+def libsvm_run(xtr, ltr, xte, lte, classes):
     mean, std = xtr.mean(axis=0), xtr.std(axis=0)
     ztr = (xtr - mean) / std
     zte = (xte - mean) / std
