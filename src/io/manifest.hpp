@@ -67,8 +67,10 @@ struct Manifest {
 
 struct ManifestOptions {
   std::string data_root;  ///< overrides the manifest's data_root when non-empty (e.g. --data-root)
-  int min_frames =
-      20;  ///< minimum frames of a take within its range (the manifest's min_frames wins if larger)
+  /// Minimum frames of a take within its range: -1 = the manifest's min_frames, or kDefaultMinFrames
+  /// when it has none; any other value overrides the manifest (e.g. a command-line option).
+  int min_frames = -1;
+  static constexpr int kDefaultMinFrames = 20;
   bool skip_bad = false;    ///< drop bad entries with warnings instead of throwing
   bool check_files = true;  ///< check that files exist/are readable and read the BVH frame counts
   std::vector<std::string> known_activities;  ///< extra allowed activities (empty: manifest's list)
