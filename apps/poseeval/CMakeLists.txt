@@ -1,0 +1,6 @@
+if(TARGET imupose_eval_data)
+  add_executable(poseeval main.cpp)
+  target_link_libraries(poseeval PRIVATE imupose_eval_data imupose_eval CLI11::CLI11)
+  target_compile_definitions(poseeval PRIVATE IMUPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  imupose_set_warnings(poseeval)
+endif()

@@ -1,0 +1,151 @@
+// poseeval: the experiments of the paper's Section 3 on the motion-capture data (see src/eval/study.hpp),
+// writing report.md, report.json and SVG plots. Thin: parse the command line, load, run, write.
+#include <CLI/CLI.hpp>
+
+#include <imupose/error.hpp>
+#include <imupose/sensor_features.hpp>
+#include <imupose/sensor_noise.hpp>
+#include <imupose/virtual_sensor.hpp>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <string>
+
+#include "eval/data_loader.hpp"
+#include "eval/study.hpp"
+#include "eval/study_report.hpp"
+#include "io/noise_yaml.hpp"
+
+namespace {
+
+std::string default_data_root() {
+  if (const char* env = std::getenv("IMUPOSE_DATA_ROOT"); env != nullptr && *env != '\0') return env;
+  return std::string(IMUPOSE_SOURCE_DIR) + "/../shared/data";
+}
+
+std::vector<std::string> site_names(int count) {
+  std::vector<std::string> out;
+  for (imupose::BodySite s : imupose::sensor_layout(count)) out.emplace_back(imupose::site_name(s));
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "poseeval: reproduce the experiments of Section 3 (known activity, classification, combined "
+      "sequences, sensor count, training size, chronological split, baselines) on motion-capture data"};
+  std::string data_root = default_data_root();
+  std::string bench_manifest = std::string(IMUPOSE_SOURCE_DIR) + "/data/manifests/bandai-namco-2.yaml";
+  std::string walk_manifest = std::string(IMUPOSE_SOURCE_DIR) + "/data/manifests/cmu-walking.yaml";
+  std::string out_dir = "poseeval-report";
+  std::string noise = "default";
+  std::string features = "gravity";
+  std::string kernel = "iso";
+  std::uint64_t seed = 1;
+  double rate = 30.0;
+  double walk_rate = 60.0;
+  std::vector<std::string> walk_subjects{"07", "08"};
+  imupose::eval::StudyOptions so;
+  bool quiet = false;
+  app.add_option("--data-root", data_root,
+                 "root of the recordings (default $IMUPOSE_DATA_ROOT or ../shared/data)");
+  app.add_option("--benchmark-manifest", bench_manifest, "multi-activity benchmark manifest (Bandai)");
+  app.add_option("--walking-manifest", walk_manifest, "per-person walking manifest (CMU); '' to skip");
+  app.add_option("--walking-subjects", walk_subjects, "CMU subjects of the walking experiments")
+      ->delimiter(',');
+  app.add_option("--out,-o", out_dir, "output folder for report.md, report.json and the SVG plots");
+  app.add_option("--noise", noise, "sensor noise: none | default | white:DEG | noise YAML file");
+  app.add_option("--seed", seed, "noise seed");
+  app.add_option("--rate", rate, "benchmark frame rate [Hz] (Bandai: 30 native)");
+  app.add_option("--walking-rate", walk_rate, "walking (CMU, 120 Hz native) frame rate [Hz]");
+  app.add_option("--features", features, "sensor features: gravity | pitch_roll")
+      ->check(CLI::IsMember({"gravity", "pitch_roll"}));
+  app.add_option("--kernel", kernel, "GP kernel: iso (paper) | ard")->check(CLI::IsMember({"iso", "ard"}));
+  app.add_option("--max-train-frames", so.max_train_frames,
+                 "GP/baseline training frames per activity (subsample)");
+  app.add_option("--svm-frames", so.svm_frames_per_activity, "SVM training frames per activity");
+  app.add_option("--window", so.window, "activity window length [frames] (Eq. 7)");
+  app.add_option("--threads", so.threads, "worker threads (0: all cores)");
+  app.add_option("--max-folds", so.max_folds, "limit leave-one-out folds per person (0: all)");
+  app.add_flag("--quick", so.quick, "CI subset: one actor, 3 folds, fewer training sizes");
+  app.add_flag("--quiet,-q", quiet, "no progress on stderr");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  auto log = [&](const std::string& s) {
+    if (quiet) return;
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::cerr << "[" << static_cast<int>(t) << " s] " << s << std::endl;
+  };
+  so.log = log;
+  so.ard = kernel == "ard";
+  try {
+    imupose::eval::LoadOptions lo;
+    lo.data_root = data_root;
+    lo.seed = seed;
+    lo.rate_hz = rate;
+    lo.representation = imupose::parse_feature_representation(features);
+    lo.noise = imupose::io::noise_from_spec(noise);
+    if (so.quick) lo.actors = {"normal"};
+    int last = -1;
+    lo.progress = [&](int done, int total) {
+      if (done * 10 / total != last) {
+        last = done * 10 / total;
+        log("  loaded " + std::to_string(done) + "/" + std::to_string(total) + " takes");
+      }
+    };
+    if (!std::filesystem::is_directory(data_root)) {
+      std::cerr << "poseeval: data root '" << data_root
+                << "' is not a folder (set --data-root or IMUPOSE_DATA_ROOT)\n";
+      return 2;
+    }
+    log("loading benchmark " + bench_manifest);
+    const imupose::eval::Dataset bench = imupose::eval::load_dataset(bench_manifest, lo);
+    imupose::eval::Dataset walking;
+    bool have_walking = false;
+    if (!walk_manifest.empty()) {
+      imupose::eval::LoadOptions wl = lo;
+      wl.rate_hz = walk_rate;
+      wl.actors = so.quick ? std::vector<std::string>{walk_subjects.front()} : walk_subjects;
+      last = -1;
+      log("loading walking " + walk_manifest);
+      walking = imupose::eval::load_dataset(walk_manifest, wl);
+      have_walking = true;
+    }
+    imupose::eval::StudyInputs in;
+    in.benchmark = &bench;
+    in.walking = have_walking ? &walking : nullptr;
+    in.layouts = {site_names(4), site_names(3), site_names(2)};
+    in.layout_names = {"4", "3", "2"};
+    nlohmann::json result = imupose::eval::run_study(in, so);
+    std::string cmd;
+    for (int i = 0; i < argc; ++i) cmd += (i ? " " : "") + std::string(argv[i]);
+    result["run"] = {{"noise", noise},
+                     {"seed", seed},
+                     {"features", features},
+                     {"rate", rate},
+                     {"walking_rate", walk_rate},
+                     {"command", cmd},
+                     {"data_root", data_root}};
+    result["timing"]["wall_seconds_including_loading"] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const auto files = imupose::eval::write_study_report(result, out_dir);
+    for (const auto& f : files) log("wrote " + f);
+    return 0;
+  } catch (const imupose::InvalidArgument& e) {
+    std::cerr << "poseeval: " << e.what() << "\n";
+    return 2;
+  } catch (const imupose::FormatError& e) {
+    std::cerr << "poseeval: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "poseeval: internal error: " << e.what() << "\n";
+    return 1;
+  }
+}
