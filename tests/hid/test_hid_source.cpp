@@ -237,6 +237,8 @@ TEST_F(HidSourceTest, DisconnectGivesLostThenReopensAfterReconnect) {
   EXPECT_EQ(fake_hid::open_handles(kIncl), 0);
   s.read_available(out);  // lost: no further reads
   EXPECT_EQ(s.counters().read_errors, 1U);
+  s.close();  // what the daemon does with a lost source before retrying
+  EXPECT_EQ(s.state(), SourceState::kClosed);
   EXPECT_THROW(s.open(), DeviceError);  // gone from the enumeration: not opened at all
   EXPECT_EQ(fake_hid::unenumerated_opens(), 0);
   EXPECT_EQ(fake_hid::open_count(kIncl), 1);

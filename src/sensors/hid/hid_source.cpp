@@ -178,7 +178,8 @@ void HidSource::close() noexcept {
     hid_close(dev_);
     dev_ = nullptr;
   }
-  if (state_ == SourceState::kOpen) state_ = SourceState::kClosed;
+  // Also after a loss: the daemon closes a lost source and re-opens it once its state is kClosed.
+  state_ = SourceState::kClosed;
 }
 
 void HidSource::read_available(std::vector<SiteSample>& out) noexcept {
@@ -272,14 +273,23 @@ void HidSource::handle_hub_report(const std::uint8_t* data, std::size_t n, std::
     return;
   }
   ++counters_.packets;
+  // Samples go out oldest first, so that a frame triggered by one of them (poseserver's master-site
+  // trigger) already holds every older sample of the same report.
+  std::array<std::size_t, hub::kMaxSites> order{};
+  std::size_t count = 0;
   for (std::size_t k = 0; k < config_.sites.size() && k < hub_report_.site_count; ++k) {
-    const int site = config_.sites[k];
-    const HubSite& hs = hub_report_.sites[k];
-    if (site < 0 || !hs.usable()) continue;
+    if (config_.sites[k] < 0 || !hub_report_.sites[k].usable()) continue;
+    std::size_t j = count++;
+    const std::int64_t t = hub_site_utime(hub_report_, k, now);
+    for (; j > 0 && hub_site_utime(hub_report_, order[j - 1], now) > t; --j) order[j] = order[j - 1];
+    order[j] = k;
+  }
+  for (std::size_t i = 0; i < count; ++i) {
+    const std::size_t k = order[i];
     SiteSample sample;
-    sample.site = site;
+    sample.site = config_.sites[k];
     sample.utime = hub_site_utime(hub_report_, k, now);
-    if (!hs.ypr(sample.ypr)) continue;
+    if (!hub_report_.sites[k].ypr(sample.ypr)) continue;
     out.push_back(sample);
   }
 }

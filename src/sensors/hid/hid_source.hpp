@@ -3,7 +3,7 @@
 //  (a) HID Sensor Usage Tables devices (usage page 0x20): an Inclinometer 3D (tilt X/Y/Z) or a Device
 //      Orientation (quaternion) collection, located by parsing the report descriptor; one body site.
 //  (b) the imupose body hub (hub_report.hpp, docs/hid-hub-report.md): all sites in one report; hub
-//      channel k feeds the k-th configured site.
+//      channel k feeds the k-th configured site; a report's samples are appended oldest first.
 //
 // open(): enumerate, select exactly one device (DeviceError when none or several match), read and
 // parse its report descriptor (sysfs; injectable), open the ENUMERATED path, configure it through
