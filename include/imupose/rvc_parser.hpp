@@ -211,11 +211,11 @@ inline std::array<std::uint8_t, kRvcPacketSize> encode_rvc(const RvcPacket& p) n
 inline RvcPacket make_rvc_packet(
     std::uint8_t index, const Eigen::Ref<const Eigen::Vector3d>& ypr_rad,
     const Eigen::Ref<const Eigen::Vector3d>& accel_mps2 = Eigen::Vector3d(0, 0, 9.80665)) noexcept {
-  constexpr double kPi = 3.14159265358979323846;
-  constexpr double kRadToCdeg = 18000.0 / kPi;
+  constexpr double kRvcPi = 3.14159265358979323846;
+  constexpr double kRadToCdeg = 18000.0 / kRvcPi;
   auto wrap = [](double a) {
     if (!std::isfinite(a)) return 0.0;
-    a = std::remainder(a, 2.0 * kPi);  // [-pi, pi]
+    a = std::remainder(a, 2.0 * kRvcPi);  // [-pi, pi]
     return a;
   };
   auto to_cdeg = [](double a, long limit) {

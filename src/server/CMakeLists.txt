@@ -4,5 +4,5 @@ add_library(imupose_server STATIC ${imupose_server_sources})
 add_library(imupose::server ALIAS imupose_server)
 target_include_directories(imupose_server PUBLIC "${PROJECT_SOURCE_DIR}/src")
 target_link_libraries(imupose_server PUBLIC imupose::imupose imupose::sensors imupose::lcmtypes spdlog::spdlog
-                                      PRIVATE OpenCVCore::OpenCVCore)
+                                      PRIVATE OpenCVCore::OpenCVCore CLI11::CLI11)
 imupose_set_warnings(imupose_server)

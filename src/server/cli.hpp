@@ -1,0 +1,13 @@
+// poseserver's command line, as a library function so that the shipped binary (real model loader) and
+// test builds (fake estimators) share one main. Exit codes: 0 ok, 2 bad input or usage (invalid config
+// or model: the message names the key or file), 1 internal error (e.g. a device layer failure at
+// start-up that is not a config error).
+#pragma once
+
+#include "server/frame_estimator.hpp"
+
+namespace imupose::server {
+
+int poseserver_main(int argc, char** argv, const EstimatorLoader& loader);
+
+}  // namespace imupose::server

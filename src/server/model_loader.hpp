@@ -1,0 +1,13 @@
+// The production EstimatorLoader: reads a model file (model_file.hpp) and wraps imupose::Estimator
+// (SVM -> activity window -> blended GP, Eq. 6-7) behind server::FrameEstimator.
+#pragma once
+
+#include "server/frame_estimator.hpp"
+
+namespace imupose::server {
+
+/// Loads `path` and returns the estimator; throws FormatError naming the file when it is missing,
+/// corrupt, or not usable by the daemon.
+std::unique_ptr<FrameEstimator> load_model_estimator(const std::string& path);
+
+}  // namespace imupose::server

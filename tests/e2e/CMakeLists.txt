@@ -1,0 +1,16 @@
+# End-to-end tests (label e2e): poseserver as a process fed through ptys, a subscriber process over UDP
+# multicast. ctest runs them inside a private network namespace through scripts/netns-run.
+if(NOT TARGET imupose_server OR NOT TARGET posesub)
+  return()
+endif()
+add_executable(poseserver_fake fake_poseserver.cpp)
+target_link_libraries(poseserver_fake PRIVATE imupose::server)
+imupose_set_warnings(poseserver_fake)
+
+add_executable(test_e2e_poseserver test_e2e_poseserver.cpp)
+target_link_libraries(test_e2e_poseserver PRIVATE imupose::imupose imupose::server GTest::gtest GTest::gtest_main util)
+imupose_set_warnings(test_e2e_poseserver)
+add_dependencies(test_e2e_poseserver poseserver_fake posesub)
+add_test(NAME e2e_poseserver
+         COMMAND "${PROJECT_SOURCE_DIR}/scripts/netns-run" "$<TARGET_FILE:test_e2e_poseserver>")
+set_tests_properties(e2e_poseserver PROPERTIES LABELS "e2e" ENVIRONMENT "${IMUPOSE_TEST_ENV}" TIMEOUT 300)
