@@ -38,8 +38,8 @@ int main(int argc, char** argv) {
       "poseeval: reproduce the experiments of Section 3 (known activity, classification, combined "
       "sequences, sensor count, training size, chronological split, baselines) on motion-capture data"};
   std::string data_root = default_data_root();
-  std::string bench_manifest = std::string(IMUPOSE_SOURCE_DIR) + "/data/manifests/bandai-namco-2.yaml";
-  std::string walk_manifest = std::string(IMUPOSE_SOURCE_DIR) + "/data/manifests/cmu-walking.yaml";
+  std::string bench_manifest = std::string(IMUPOSE_SOURCE_DIR) + "/models/manifests/bandai_namco.yaml";
+  std::string walk_manifest = std::string(IMUPOSE_SOURCE_DIR) + "/models/manifests/cmu.yaml";
   std::string out_dir = "poseeval-report";
   std::string noise = "default";
   std::string features = "gravity";
@@ -53,7 +53,8 @@ int main(int argc, char** argv) {
   app.add_option("--data-root", data_root,
                  "root of the recordings (default $IMUPOSE_DATA_ROOT or ../shared/data)");
   app.add_option("--benchmark-manifest", bench_manifest, "multi-activity benchmark manifest (Bandai)");
-  app.add_option("--walking-manifest", walk_manifest, "per-person walking manifest (CMU); '' to skip");
+  app.add_option("--walking-manifest", walk_manifest,
+                 "per-person walking manifest (CMU; its walk entries are used); '' to skip");
   app.add_option("--walking-subjects", walk_subjects, "CMU subjects of the walking experiments")
       ->delimiter(',');
   app.add_option("--out,-o", out_dir, "output folder for report.md, report.json and the SVG plots");
@@ -112,6 +113,7 @@ int main(int argc, char** argv) {
     if (!walk_manifest.empty()) {
       imupose::eval::LoadOptions wl = lo;
       wl.rate_hz = walk_rate;
+      wl.activities = {"walk"};
       wl.actors = so.quick ? std::vector<std::string>{walk_subjects.front()} : walk_subjects;
       last = -1;
       log("loading walking " + walk_manifest);

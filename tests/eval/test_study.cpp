@@ -1,0 +1,159 @@
+// The evaluation pipeline on a small synthetic dataset (fast, no data needed) and — label "data" —
+// the --quick study on the real recordings.
+#include "eval/activity_weights.hpp"
+#include "eval/eval_data.hpp"
+#include "eval/metrics.hpp"
+#include "eval/study.hpp"
+#include "eval/study_report.hpp"
+#include "report/xml_check.hpp"
+
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+namespace ev = imupose::eval;
+
+namespace {
+
+// Three activities with distinct sensor signatures; Y a smooth function of the sensor phase.
+ev::Dataset synthetic(unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  ev::Dataset d;
+  d.name = "synthetic";
+  d.feature_names = {"left_wrist.gx", "left_wrist.gy", "left_wrist.gz",
+                     "right_shin.gx", "right_shin.gy", "right_shin.gz"};
+  for (int j = 0; j < 35; ++j) {
+    d.dof_names.push_back("dof" + std::to_string(j));
+    d.dof_chain.push_back(j % 5);
+  }
+  d.chain_names = {"torso", "left_arm", "right_arm", "left_leg", "right_leg"};
+  const char* acts[] = {"walk", "wave", "run"};
+  for (const char* actor : {"a", "b"}) {
+    for (int a = 0; a < 3; ++a) {
+      for (int k = 0; k < 4; ++k) {
+        ev::Take t;
+        t.actor = actor;
+        t.activity = acts[a];
+        t.name = std::string(actor) + "_" + acts[a] + "_" + std::to_string(k);
+        t.order = k;
+        t.frame_rate = 30;
+        const int n = 40 + 5 * k;
+        t.x.resize(n, 6);
+        t.y.resize(n, 35);
+        for (int i = 0; i < n; ++i) {
+          const double ph = (1.0 + 0.5 * a) * i / 6.0 + 0.3 * k;
+          for (int c = 0; c < 6; ++c)
+            t.x(i, c) = std::sin(ph + c) * (0.4 + 0.2 * a) + 0.8 * a * (c % 2) + noise(rng);
+          for (int j = 0; j < 35; ++j) t.y(i, j) = 0.5 * std::sin(ph + 0.1 * j) + 0.2 * a;
+        }
+        d.takes.push_back(std::move(t));
+      }
+    }
+  }
+  return d;
+}
+
+}  // namespace
+
+TEST(ActivityWeights, HistogramIsCausalAndNormalised) {
+  const auto w = ev::window_weights({0, 0, 1, 1, 1, 2}, 3, 3);
+  ASSERT_EQ(w.rows(), 6);
+  EXPECT_DOUBLE_EQ(w(0, 0), 1.0);
+  EXPECT_DOUBLE_EQ(w(2, 0), 2.0 / 3);
+  EXPECT_DOUBLE_EQ(w(2, 1), 1.0 / 3);
+  EXPECT_DOUBLE_EQ(w(4, 1), 1.0);
+  EXPECT_DOUBLE_EQ(w(5, 2), 1.0 / 3);
+  for (int r = 0; r < 6; ++r) EXPECT_NEAR(w.row(r).sum(), 1.0, 1e-12);
+  Eigen::MatrixXd p(3, 2);
+  p << 0.9, 0.1, 0.9, 0.1, 0.1, 0.9;
+  const auto h = ev::hmm_weights(p, 0.98);
+  EXPECT_GT(h(1, 0), h(0, 0));  // evidence accumulates
+  EXPECT_GT(h(2, 0), 0.5);      // one contrary frame does not flip a sticky filter
+  for (int r = 0; r < 3; ++r) EXPECT_NEAR(h.row(r).sum(), 1.0, 1e-12);
+}
+
+TEST(Metrics, ConfusionRecallPrecision) {
+  ev::Confusion c(2);
+  c.add(0, 0);
+  c.add(0, 0);
+  c.add(0, 1);
+  c.add(1, 1);
+  EXPECT_DOUBLE_EQ(c.accuracy(), 0.75);
+  EXPECT_DOUBLE_EQ(c.recall(0), 2.0 / 3);
+  EXPECT_DOUBLE_EQ(c.precision(1), 0.5);
+  EXPECT_DOUBLE_EQ(c.row_normalised()(0, 1), 1.0 / 3);
+  ev::Stats s;
+  s.add(Eigen::Vector3d(1, 2, 3));
+  EXPECT_DOUBLE_EQ(s.mean(), 2.0);
+  EXPECT_NEAR(s.sd(), std::sqrt(2.0 / 3), 1e-12);
+}
+
+TEST(Subsample, EvenAndDeterministic) {
+  EXPECT_EQ(ev::even_subsample(10, 5), (std::vector<Eigen::Index>{0, 2, 4, 6, 8}));
+  EXPECT_EQ(ev::even_subsample(3, 5).size(), 3u);
+}
+
+TEST(Study, SyntheticEndToEnd) {
+  const ev::Dataset d = synthetic(3);
+  ev::StudyInputs in;
+  in.benchmark = &d;
+  in.walking_activity = "walk";
+  in.layouts = {{"left_wrist", "right_shin"}, {"left_wrist"}};
+  in.layout_names = {"2", "1"};
+  ev::StudyOptions o;
+  o.threads = 2;
+  o.max_train_frames = 120;
+  o.svm_frames_per_activity = 60;
+  o.training_sizes = {20, 60};
+  o.chronological_train_takes = 3;
+  const nlohmann::json r = ev::run_study(in, o);
+  // Known activity: finite, and the GP beats the mean pose on this smooth problem.
+  const double gp = r.at("/known_activity/overall/gp/mean"_json_pointer).get<double>();
+  const double mp = r.at("/known_activity/overall/mean_pose/mean"_json_pointer).get<double>();
+  EXPECT_TRUE(std::isfinite(gp));
+  EXPECT_LT(gp, 0.5 * mp);
+  EXPECT_EQ(r.at("/known_activity/overall/gp/frames"_json_pointer).get<int>(),
+            2 * (40 + 45 + 50 + 55) * 3);  // every take tested once
+  // Confusion rows sum to 1 and the classes separate.
+  for (const auto& row : r.at("/classification/frame_svm/row_normalised"_json_pointer)) {
+    double s = 0;
+    for (const auto& v : row) s += v.get<double>();
+    EXPECT_NEAR(s, 1.0, 1e-9);
+  }
+  EXPECT_GT(r.at("/classification/frame_svm/accuracy"_json_pointer).get<double>(), 0.8);
+  EXPECT_TRUE(r.at("/combined/overall/error/window/mean"_json_pointer).is_number());
+  // Without a walking dataset both walking experiments use the benchmark's walk: 2 actors × 2 layouts /
+  // sizes.
+  EXPECT_EQ(r.at("sensors").size(), 4u);
+  EXPECT_EQ(r.at("training_size").size(), 4u);
+  EXPECT_TRUE(r.at("/chronological/overall/gp/mean"_json_pointer).is_number());
+
+  const auto dir = std::filesystem::temp_directory_path() / ("imupose_study_" + std::to_string(::getpid()));
+  const auto files = ev::write_study_report(r, dir.string());
+  EXPECT_GE(files.size(), 8u);
+  for (const auto& f : files) {
+    std::ifstream file(f);
+    std::stringstream ss;
+    ss << file.rdbuf();
+    const std::string text = ss.str();
+    EXPECT_FALSE(text.empty()) << f;
+    if (f.size() > 4 && f.substr(f.size() - 4) == ".svg") {
+      const auto chk = imupose::report::check_xml(text);
+      EXPECT_TRUE(chk.ok) << f << ": " << chk.error;
+    }
+    if (f.size() > 5 && f.substr(f.size() - 5) == ".json") {
+      EXPECT_TRUE(nlohmann::json::accept(text)) << f;
+    }
+    if (f.size() > 3 && f.substr(f.size() - 3) == ".md") {
+      EXPECT_NE(text.find("## 3.2 Known activity"), std::string::npos);
+      EXPECT_NE(text.find(" walk |"), std::string::npos);
+    }
+  }
+  std::filesystem::remove_all(dir);
+}
