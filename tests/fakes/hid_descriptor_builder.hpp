@@ -97,12 +97,12 @@ inline void sensor_events(DescriptorBuilder& b) {
 /// An Inclinometer 3D inside a top-level Sensor (0x20/0x01) application collection, as sensor hubs
 /// expose it. Input report `id`: id, sensor state, event, tilt X/Y/Z int16 in degrees × 10^exponent.
 /// Feature report `id`: id, connection type, reporting state, power state, sensor state, u32 interval,
-/// int16 change sensitivity → 9 + 2 bytes.
+/// int16 change sensitivity → 9 + 2 bytes. `id` 0: no Report ID item (reports carry no id byte).
 inline std::vector<std::uint8_t> inclinometer_3d_descriptor(std::uint8_t id = 1, int exponent = -2) {
   DescriptorBuilder b;
   b.usage_page(0x20).usage(0x01).collection(0x01);  // Sensor, Application
   b.usage(0x86).collection(0x00);                   // Inclinometer 3D, Physical
-  b.report_id(id);
+  if (id != 0) b.report_id(id);
   detail::sensor_properties(b);
   b.usage(0x147E)
       .logical_min(0)

@@ -294,6 +294,63 @@ TEST_F(HidSourceTest, InjectedDescriptorReaderIsUsed) {
   EXPECT_EQ(s.open_info().sensor.kind, HidSensorLayout::Kind::kDeviceOrientation);
 }
 
+TEST_F(HidSourceTest, DescriptorWithoutReportIds) {
+  // No Report ID item: input reports carry no id byte; hidapi's feature buffers still start with 0.
+  fake_hid::add_device(
+      device("/dev/hidraw9", 0x0009, L"NOID", 0x20, 0x01, fake_hid::inclinometer_3d_descriptor(0, -1)));
+  HidSourceConfig c = config();
+  c.selector.serial_number = "NOID";
+  c.report_interval_ms = 20;
+  HidSource s(c);
+  s.open();
+  EXPECT_EQ(s.open_info().sensor.input_wire_size, 8U);
+  const auto sent = fake_hid::sent_feature_reports("/dev/hidraw9");
+  ASSERT_EQ(sent.size(), 1U);
+  const std::vector<std::uint8_t> expected{0, 0, 1, 1, 0, 20, 0, 0, 0, 0, 0};
+  EXPECT_EQ(sent[0], expected);
+  auto r = tilt_report(123, -456, 789);  // exponent -1: 12.3°, -45.6°, 78.9°
+  r.erase(r.begin());
+  fake_hid::queue_input("/dev/hidraw9", r);
+  std::vector<SiteSample> out;
+  s.read_available(out);
+  ASSERT_EQ(out.size(), 1U);
+  EXPECT_NEAR(out[0].ypr(0), deg_to_rad(78.9), 1e-12);
+  EXPECT_NEAR(out[0].ypr(1), deg_to_rad(-45.6), 1e-12);
+  EXPECT_NEAR(out[0].ypr(2), deg_to_rad(12.3), 1e-12);
+}
+
+TEST_F(HidSourceTest, SecondSensorOfAHubInterfaceAndOtherReportsSkipped) {
+  // One interface with an inclinometer (report 1) and a device orientation sensor (report 2).
+  fake_hid::DescriptorBuilder b;
+  b.usage_page(0x20).usage(0x01).collection(0x01);
+  const auto inc = fake_hid::inclinometer_3d_descriptor(1, -2);
+  b.append(std::vector<std::uint8_t>(inc.begin() + 6, inc.end() - 1));
+  const auto ori = fake_hid::device_orientation_descriptor(2, -4);
+  b.usage_page(0x20).usage(0x8A).collection(0x00).append(
+      std::vector<std::uint8_t>(ori.begin() + 6, ori.end()));
+  b.end_collection();
+  fake_hid::add_device(device("/dev/hidraw6", 0x0006, L"COMBO", 0x20, 0x01, b.bytes()));
+  HidSourceConfig c = config(0);
+  c.selector.serial_number = "COMBO";
+  c.sensor_index = 1;
+  HidSource s(c);
+  s.open();
+  EXPECT_EQ(s.open_info().sensor.kind, HidSensorLayout::Kind::kDeviceOrientation);
+  EXPECT_EQ(s.open_info().sensor.input_report_id, 2);
+  fake_hid::queue_input("/dev/hidraw6", tilt_report(1, 2, 3));  // the inclinometer's: declared, not ours
+  fake_hid::queue_input("/dev/hidraw6", {2, 2, 1, 0, 0, 0, 0, 0, 0, 0x10, 0x27});  // W = 1.0
+  std::vector<SiteSample> out;
+  s.read_available(out);
+  ASSERT_EQ(out.size(), 1U);
+  EXPECT_NEAR(out[0].ypr.norm(), 0.0, 1e-12);
+  EXPECT_EQ(s.counters().corrupt_packets, 0U);
+  EXPECT_EQ(s.counters().skipped_bytes, 9U);
+  HidSourceConfig bad = c;
+  bad.sensor_index = 2;
+  HidSource none(bad);
+  EXPECT_THROW(none.open(), DeviceError);
+}
+
 TEST_F(HidSourceTest, HubFansOutSitesInConfiguredOrder) {
   HidSourceConfig c = config();
   c.selector.serial_number = "HUB1";

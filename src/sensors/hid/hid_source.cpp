@@ -134,16 +134,19 @@ void HidSource::open() {
 void HidSource::configure_sensor() {
   const HidSensorLayout& s = info_.sensor;
   if (s.feature_wire_size == 0) return;  // the device declares no properties to set
-  std::vector<std::uint8_t> rep(s.feature_wire_size, 0);
-  const std::size_t skip = descriptor_.uses_report_ids() ? 1 : 0;
-  rep[0] = s.feature_report_id;
+  // hidapi's feature-report buffers always start with the report id (0 when the descriptor uses none),
+  // whereas hidraw's wire size counts that byte only when ids are used.
+  const std::size_t data_bytes = s.feature_wire_size - (descriptor_.uses_report_ids() ? 1U : 0U);
+  std::vector<std::uint8_t> rep{s.feature_report_id};
+  rep.resize(1 + data_bytes, 0);
   // Read-modify-write: keep properties we do not touch (sensitivity, connection type) as the device has them.
-  std::vector<std::uint8_t> cur(rep.size() + 1, 0);
-  cur[0] = s.feature_report_id;
+  std::vector<std::uint8_t> cur{s.feature_report_id};
+  cur.resize(rep.size() + 1, 0);
   const int got = hid_get_feature_report(dev_, cur.data(), cur.size());
-  if (got == static_cast<int>(rep.size())) std::memcpy(rep.data(), cur.data(), rep.size());
-  std::uint8_t* data = rep.data() + skip;
-  const std::size_t size = rep.size() - skip;
+  if (got == static_cast<int>(rep.size()) && cur[0] == rep[0])
+    std::memcpy(rep.data(), cur.data(), rep.size());
+  std::uint8_t* data = rep.data() + 1;
+  const std::size_t size = data_bytes;
   if (s.report_interval.valid() && config_.report_interval_ms > 0) {
     const double raw = std::round(config_.report_interval_ms / s.report_interval.scale());
     const auto clamped =
