@@ -124,5 +124,60 @@ TEST(VirtualSensor, TracksHaveOneRowPerPose) {
   EXPECT_EQ(t[0].rows(), 4);
 }
 
+// A T-pose body (file Y-up, X = body left, Z = forward): legs down, arms sideways.
+Skeleton make_body() {
+  Skeleton s;
+  auto add = [&s](const std::string& name, int parent, const Eigen::Vector3d& offset) {
+    Joint j;
+    j.name = name;
+    j.parent = parent;
+    j.offset = offset;
+    j.channels = {ChannelType::kZrotation, ChannelType::kXrotation, ChannelType::kYrotation};
+    return s.add_joint(j);
+  };
+  const int hips = add("Hips", -1, Eigen::Vector3d::Zero());
+  for (double side : {1.0, -1.0}) {
+    const std::string p = side > 0 ? "Left" : "Right";
+    const int up = add(p + "UpLeg", hips, Eigen::Vector3d(side, 0, 0));
+    const int leg = add(p + "Leg", up, Eigen::Vector3d(0, -4, 0));
+    add(p + "Foot", leg, Eigen::Vector3d(0, -4, 0));
+    const int fore = add(p + "ForeArm", hips, Eigen::Vector3d(side * 2, 5, 0));
+    add(p + "Hand", fore, Eigen::Vector3d(side * 3, 0, 0));
+  }
+  return s;
+}
+
+TEST(VirtualSensor, AnatomicalMountingFromReferencePose) {
+  const Skeleton s = make_body();
+  const Pose ref = reference_pose(s, {}, UpAxis::kY);
+  EXPECT_TRUE(body_left_direction(s, ref).isApprox(Eigen::Vector3d::UnitX(), 1e-12));
+  const auto v = make_virtual_sensors(s, sensor_layout(4), {}, &ref);
+  // T-pose arms: x along the arm, z up: level, roll 0; the right one faces the other way.
+  EXPECT_TRUE(v[0].ypr(ref).isApprox(Eigen::Vector3d(0, 0, 0), 1e-12));
+  const Eigen::Vector3d r = v[1].ypr(ref);
+  EXPECT_NEAR(std::abs(r.x()), kPi, 1e-12);
+  EXPECT_NEAR(r.y(), 0.0, 1e-12);
+  EXPECT_NEAR(r.z(), 0.0, 1e-12);
+  // Shins: x down (pitch +90), z pointing outwards (left shin: world +x).
+  for (int k : {2, 3}) {
+    const Eigen::Quaterniond o = v[static_cast<std::size_t>(k)].orientation(
+        ref.global_rotation[static_cast<std::size_t>(v[static_cast<std::size_t>(k)].joint)]);
+    EXPECT_NEAR(v[static_cast<std::size_t>(k)].ypr(ref).y(), 0.5 * kPi, 1e-9);
+    EXPECT_TRUE((o * Eigen::Vector3d::UnitZ()).isApprox(Eigen::Vector3d(k == 2 ? 1.0 : -1.0, 0, 0), 1e-12));
+  }
+  // A shin swung forwards or backwards by 20 deg (hip rotation about the lateral file X axis):
+  // pitch 70 deg and roll +-90 deg, far from the +-180 deg wrap.
+  const ForwardKinematics fk(s);
+  for (double swing : {20.0, -20.0}) {
+    Eigen::VectorXd frame = Eigen::VectorXd::Zero(s.num_channels());
+    frame(s.joint(s.joint_index("LeftUpLeg")).first_channel + 1) = swing * kDeg;  // Xrotation
+    const Eigen::Vector3d a = v[2].ypr(fk.compute(frame));
+    EXPECT_NEAR(a.y(), 70.0 * kDeg, 1e-9);
+    EXPECT_NEAR(std::abs(a.z()), 90.0 * kDeg, 1e-9);
+  }
+  EXPECT_THROW((void)reference_pose(s, {{"Nope", Eigen::Quaterniond::Identity()}}, UpAxis::kY),
+               InvalidArgument);
+}
+
 }  // namespace
 }  // namespace imupose

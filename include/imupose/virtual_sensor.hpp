@@ -14,11 +14,24 @@
 // further rotation of the board about the bone (`extra`) only adds a constant to roll: the sensor
 // frame is R*Rx(a) = Rz*Ry*Rx(roll + a).
 //
+// Anatomical mounting (used whenever a reference pose is given, as the dataset builder does with the
+// body model's standing reference pose): x along the bone as above, and the board's z axis (out of
+// the skin) pointing to the body side of the site (body left for left sites, right for right sites;
+// the body's left is the direction from the right to the left shin joint in the reference pose); when
+// the bone itself runs sideways (a T-pose arm) z points up instead, which is where a sideways z ends
+// up when that arm is lowered. So the same strap position results on any skeleton (CMU's T-pose
+// reference and Bandai's arms-down reference agree). Why this choice: a limb swinging in the
+// sagittal plane through the vertical has its roll flip by 180 deg at the singularity whatever the
+// mounting; with z lateral it flips between +90 and -90 deg, as far as possible from the +-180 deg
+// wrap of the pitch_roll features. (Measured on the recordings: with the minimal-rotation mounting
+// the CMU shins' rolls clustered at +-170 deg, right on the wrap.)
+//
 // Site -> joint: by default the first joint of the skeleton whose name matches a per-site list of
 // common names (CMU cgspeed, Bandai Namco, Mixamo/Unreal/Unity style; see site_joint_candidates()).
 // A body-model or sensor-site file can override it (src/io/sensor_sites_yaml.hpp).
 #pragma once
 
+#include "imupose/body_model.hpp"
 #include "imupose/bvh.hpp"
 #include "imupose/error.hpp"
 #include "imupose/kinematics.hpp"
@@ -161,6 +174,74 @@ namespace detail {
   return (m * extra).normalized();
 }
 
+/// Pose (global rotations and positions, Z-up world) of a skeleton whose joints have the given local
+/// rotations (joints not listed: identity) and their OFFSETs as translations, e.g. a body model's
+/// reference pose. Throws InvalidArgument naming a listed joint the skeleton does not have.
+[[nodiscard]] inline Pose reference_pose(const Skeleton& skeleton,
+                                         const std::vector<ReferenceRotation>& rotations, UpAxis up_axis) {
+  const auto n = static_cast<std::size_t>(skeleton.num_joints());
+  std::vector<Eigen::Quaterniond> local(n, Eigen::Quaterniond::Identity());
+  for (const ReferenceRotation& r : rotations)
+    local[static_cast<std::size_t>(skeleton.joint_index(r.joint))] = r.rotation;
+  const Eigen::Quaterniond world = world_from_file(up_axis);
+  Pose p;
+  p.local_rotation = local;
+  p.global_rotation.resize(n);
+  p.global_position.resize(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    const Joint& joint = skeleton.joint(static_cast<int>(j));
+    if (joint.parent < 0) {
+      p.global_rotation[j] = (world * local[j]).normalized();
+      p.global_position[j] = world * joint.offset;
+    } else {
+      const auto q = static_cast<std::size_t>(joint.parent);
+      p.global_rotation[j] = (p.global_rotation[q] * local[j]).normalized();
+      p.global_position[j] = p.global_position[q] + p.global_rotation[q] * joint.offset;
+    }
+  }
+  return p;
+}
+
+/// The body's left (unit, horizontal in the Z-up world) in a pose: from the right to the left shin
+/// joint, else from the right to the left wrist joint. Throws InvalidArgument when neither pair exists
+/// or the pair is vertically aligned.
+[[nodiscard]] inline Eigen::Vector3d body_left_direction(const Skeleton& skeleton, const Pose& pose) {
+  const std::pair<BodySite, BodySite> pairs[] = {{BodySite::kLeftShin, BodySite::kRightShin},
+                                                 {BodySite::kLeftWrist, BodySite::kRightWrist}};
+  for (const auto& [l, r] : pairs) {
+    const int jl = find_site_joint(skeleton, l), jr = find_site_joint(skeleton, r);
+    if (jl < 0 || jr < 0) continue;
+    Eigen::Vector3d d = pose.global_position[static_cast<std::size_t>(jl)] -
+                        pose.global_position[static_cast<std::size_t>(jr)];
+    d.z() = 0.0;
+    if (d.norm() > 1e-9) return d.normalized();
+  }
+  throw InvalidArgument(
+      "cannot tell the body's left from the skeleton: no left/right shin or wrist joints apart");
+}
+
+/// Anatomical mounting of a sensor at `site` on joint `j` (file comment) given a reference pose and the
+/// body's left direction in it, followed by `extra`.
+[[nodiscard]] inline Eigen::Quaterniond anatomical_mounting(
+    const Skeleton& skeleton, const Pose& reference, int j, BodySite site, const Eigen::Vector3d& left,
+    const Eigen::Quaterniond& extra = Eigen::Quaterniond::Identity()) {
+  const Eigen::Quaterniond g = reference.global_rotation[static_cast<std::size_t>(j)];
+  const Eigen::Vector3d x = (g * bone_direction(skeleton, j)).normalized();
+  const bool left_side = site == BodySite::kLeftWrist || site == BodySite::kLeftShin;
+  const Eigen::Vector3d outward = left_side ? left : Eigen::Vector3d(-left);
+  Eigen::Vector3d z = outward - outward.dot(x) * x;
+  if (z.norm() < 0.5) {  // bone within 30 deg of the lateral axis: z up instead
+    const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+    z = up - up.dot(x) * x;
+  }
+  z.normalize();
+  Eigen::Matrix3d r;
+  r.col(0) = x;
+  r.col(1) = z.cross(x);
+  r.col(2) = z;
+  return (g.conjugate() * Eigen::Quaterniond(r) * extra).normalized();
+}
+
 /// One virtual sensor: a site, the joint (segment) it is strapped to and its mounting.
 struct VirtualSensor {
   BodySite site = BodySite::kLeftWrist;
@@ -188,11 +269,13 @@ struct SitePlacement {
 };
 
 /// Virtual sensors for a layout on a skeleton. `placements` may override the joint or mounting of some
-/// sites (others use the defaults). Throws InvalidArgument naming the site (and the skeleton's first
-/// joints) when a site cannot be placed.
+/// sites (others use the defaults). With a `reference` pose the mounting is anatomical_mounting(),
+/// else default_mounting(). Throws InvalidArgument naming the site when a site cannot be placed.
 [[nodiscard]] inline std::vector<VirtualSensor> make_virtual_sensors(
     const Skeleton& skeleton, const std::vector<BodySite>& layout,
-    const std::vector<SitePlacement>& placements = {}) {
+    const std::vector<SitePlacement>& placements = {}, const Pose* reference = nullptr) {
+  Eigen::Vector3d left = Eigen::Vector3d::UnitX();
+  if (reference != nullptr) left = body_left_direction(skeleton, *reference);
   std::vector<VirtualSensor> out;
   out.reserve(layout.size());
   for (BodySite site : layout) {
@@ -219,8 +302,9 @@ struct SitePlacement {
     VirtualSensor s;
     s.site = site;
     s.joint = j;
-    s.mounting = default_mounting(skeleton, j,
-                                  placement != nullptr ? placement->extra : Eigen::Quaterniond::Identity());
+    const Eigen::Quaterniond extra = placement != nullptr ? placement->extra : Eigen::Quaterniond::Identity();
+    s.mounting = reference != nullptr ? anatomical_mounting(skeleton, *reference, j, site, left, extra)
+                                      : default_mounting(skeleton, j, extra);
     out.push_back(s);
   }
   return out;

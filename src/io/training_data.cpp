@@ -95,8 +95,11 @@ SequenceData synthesize_sequence(const Motion& raw, const BodyModel& model, cons
 
   const ForwardKinematics fk(m.skeleton, KinematicsOptions{model.up_axis});
   const std::vector<Pose> poses = fk.compute_all(m);
-  const std::vector<VirtualSensor> sensors =
-      make_virtual_sensors(m.skeleton, options.layout, options.placements);
+  // Mounting from the body model's standing reference pose (virtual_sensor.hpp: anatomical mounting),
+  // so a site is strapped the same way on every skeleton.
+  const Pose reference = reference_pose(m.skeleton, model.reference_pose, model.up_axis);
+  const std::vector<VirtualSensor> sensors = make_virtual_sensors(
+      m.skeleton, options.layout, options.placements, options.anatomical_mounting ? &reference : nullptr);
 
   SequenceData out;
   out.sequence = sequence;

@@ -42,6 +42,7 @@ struct SynthesisOptions {
   double rate_hz = 0.0;                   ///< target frame rate; 0 = keep the file's
   bool drop_leading_frames = true;        ///< drop reference-pose / degenerate leading frames
   std::vector<SitePlacement> placements;  ///< per-site joint/mounting overrides
+  bool anatomical_mounting = true;        ///< mount from the body model's reference pose (virtual_sensor.hpp)
   Eigen::VectorXd roll_centres;           ///< pitch_roll only; empty = 0 for every site
   TimeAlignmentOptions alignment;         ///< for entries with a real sensor log
 };
