@@ -11,9 +11,6 @@
 
 #include <lcm/lcm-cpp.hpp>
 
-#include <imupose/pose_t.hpp>
-#include <imupose/sensor_frame_t.hpp>
-
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -21,10 +18,9 @@
 #include <string>
 #include <vector>
 
-#include "fake_estimator.hpp"
+#include "hid_daemon_support.hpp"
 #include "imupose/angles.hpp"
 #include "imupose/hub_report.hpp"
-#include "imupose/sensor_features.hpp"
 
 #ifndef POSESERVER_HID_FAKE
 #error "POSESERVER_HID_FAKE (path of the poseserver_hid_fake executable) must be defined"
@@ -33,27 +29,6 @@
 namespace {
 
 using namespace imupose;
-
-struct Collector {
-  std::vector<imupose::pose_t> poses;
-  std::vector<imupose::sensor_frame_t> frames;
-  void on_pose(const lcm::ReceiveBuffer*, const std::string&, const imupose::pose_t* m) {
-    poses.push_back(*m);
-  }
-  void on_frame(const lcm::ReceiveBuffer*, const std::string&, const imupose::sensor_frame_t* m) {
-    frames.push_back(*m);
-  }
-};
-
-std::string hex(const std::vector<std::uint8_t>& b) {
-  std::string s;
-  char buf[3];
-  for (auto v : b) {
-    std::snprintf(buf, sizeof buf, "%02x", v);
-    s += buf;
-  }
-  return s;
-}
 
 bool in_private_netns() {
   // The private namespace of the ctest wrapper has only "lo" (no other interface).
@@ -71,10 +46,8 @@ bool in_private_netns() {
   return interfaces >= 1 && only_lo;
 }
 
-Eigen::Vector3d motion(int site, int i) {
-  return {0.2 * std::sin(0.03 * i + site), 0.5 * std::sin(0.05 * i + 0.3 * site),
-          0.4 * std::cos(0.02 * i - site)};
-}
+using test::test_motion;
+using test::to_hex;
 
 TEST(HidEndToEnd, HubThroughPoseserverToLcmSubscriber) {
   if (!in_private_netns())
@@ -88,14 +61,14 @@ TEST(HidEndToEnd, HubThroughPoseserverToLcmSubscriber) {
   std::vector<HubReport> sent(reports);
   {
     std::ofstream script(dir + "hid.script");
-    script << "device /dev/hidraw4 1209 0003 HUB1 ff00 0001 0 " << hex(hub_report_descriptor(4)) << "\n";
+    script << "device /dev/hidraw4 1209 0003 HUB1 ff00 0001 0 " << to_hex(hub_report_descriptor(4)) << "\n";
     script << "rate /dev/hidraw4 250\n";
     for (int i = 0; i < reports; ++i) {
       HubReport& r = sent[static_cast<std::size_t>(i)];
       r.site_count = 4;
       r.sequence = static_cast<std::uint16_t>(i);
       for (std::size_t k = 0; k < 4; ++k) {
-        const Eigen::Vector3d t = motion(channel_site[k], i);
+        const Eigen::Vector3d t = test_motion(channel_site[k], i);
         const Eigen::Quaterniond q = ypr_to_quaternion(t(0), t(1), t(2));
         r.sites[k].set_quaternion(q.w(), q.x(), q.y(), q.z());
         // Channel 0 is sampled last (newest), so a master-triggered frame holds the whole report.
@@ -103,7 +76,7 @@ TEST(HidEndToEnd, HubThroughPoseserverToLcmSubscriber) {
             4000U * static_cast<std::uint32_t>(i) + 1000U - 100U * static_cast<std::uint32_t>(k);
         r.sites[k].status = hub::kSitePresent | hub::kSiteFresh;
       }
-      script << "input /dev/hidraw4 " << hex(encode_hub_report(r)) << "\n";
+      script << "input /dev/hidraw4 " << to_hex(encode_hub_report(r)) << "\n";
     }
   }
   std::ofstream(dir + "server.yaml") << "model: model.fake\nsites: [lforearm, rforearm, head, pelvis]\n"
@@ -115,9 +88,8 @@ TEST(HidEndToEnd, HubThroughPoseserverToLcmSubscriber) {
 
   lcm::LCM lcm("udpm://239.255.76.67:7667?ttl=0");
   ASSERT_TRUE(lcm.good());
-  Collector got;
-  lcm.subscribe("IMUPOSE_POSE", &Collector::on_pose, &got);
-  lcm.subscribe("IMUPOSE_SENSORS", &Collector::on_frame, &got);
+  test::PoseCollector got;
+  got.subscribe(lcm);
 
   const pid_t child = fork();
   ASSERT_GE(child, 0);
@@ -144,31 +116,17 @@ TEST(HidEndToEnd, HubThroughPoseserverToLcmSubscriber) {
   EXPECT_EQ(WEXITSTATUS(status), 0);
 
   ASSERT_EQ(got.frames.size(), static_cast<std::size_t>(reports));
-  ASSERT_EQ(got.poses.size(), got.frames.size());
-  test::FakeEstimator offline(4, FeatureRepresentation::kPitchRoll, "offline");
-  server::PoseOutput out = offline.make_output();
-  SensorFeatures features(FeatureRepresentation::kPitchRoll, 4);
-  Eigen::VectorXd x(8);
+  test::expect_poses_equal_offline(got, 4);
   for (std::size_t i = 0; i < got.frames.size(); ++i) {
     const auto& f = got.frames[i];
-    const auto& p = got.poses[i];
-    ASSERT_EQ(p.seq, f.seq);
-    Eigen::Matrix3Xd ypr(3, 4);
-    for (int site = 0; site < 4; ++site)
-      ypr.col(site) = Eigen::Vector3d(f.yaw[site], f.pitch[site], f.roll[site]);
+    const Eigen::Matrix3Xd ypr = test::frame_ypr(f);
     for (int k = 0; k < 4; ++k) {
-      const Eigen::Vector3d t = motion(channel_site[k], static_cast<int>(i));
+      const Eigen::Vector3d t = test_motion(channel_site[k], static_cast<int>(i));
       for (int a = 0; a < 3; ++a)
         ASSERT_NEAR(ypr(a, channel_site[k]), t(a), 1e-3) << "frame " << i << " channel " << k;
       // Hub clock → host time: channel k is 100·k µs older than channel 0.
       ASSERT_EQ(f.sample_utime[channel_site[0]] - f.sample_utime[channel_site[k]], 100 * k);
     }
-    features.compute(ypr, x);
-    offline.compute(x, out);
-    for (int j = 0; j < p.num_joints; ++j)
-      ASSERT_EQ(p.joint_angles[static_cast<std::size_t>(j)], out.mean(j)) << "frame " << i << " joint " << j;
-    ASSERT_EQ(p.variance[0], out.variance(0));
-    ASSERT_EQ(p.frame_class, out.frame_class);
   }
   (void)system(("rm -rf " + dir).c_str());
 }

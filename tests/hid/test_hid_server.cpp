@@ -8,10 +8,6 @@
 
 #include <lcm/lcm-cpp.hpp>
 
-#include <imupose/pose_t.hpp>
-#include <imupose/sensor_frame_t.hpp>
-#include <imupose/status_t.hpp>
-
 #include <spdlog/sinks/ostream_sink.h>
 #include <spdlog/spdlog.h>
 
@@ -20,13 +16,12 @@
 #include <sstream>
 #include <vector>
 
-#include "fake_estimator.hpp"
 #include "fake_hidapi.hpp"
+#include "hid_daemon_support.hpp"
 #include "hid_descriptor_builder.hpp"
 #include "imupose/angles.hpp"
 #include "imupose/hid_descriptor.hpp"
 #include "imupose/hub_report.hpp"
-#include "imupose/sensor_features.hpp"
 #include "sensors/hid/hid_factory.hpp"
 #include "server/server.hpp"
 
@@ -35,25 +30,7 @@ namespace {
 using namespace imupose;
 using namespace imupose::server;
 
-struct Collector {
-  std::vector<imupose::pose_t> poses;
-  std::vector<imupose::sensor_frame_t> frames;
-  std::vector<imupose::status_t> status;
-  void on_pose(const lcm::ReceiveBuffer*, const std::string&, const imupose::pose_t* m) {
-    poses.push_back(*m);
-  }
-  void on_frame(const lcm::ReceiveBuffer*, const std::string&, const imupose::sensor_frame_t* m) {
-    frames.push_back(*m);
-  }
-  void on_status(const lcm::ReceiveBuffer*, const std::string&, const imupose::status_t* m) {
-    status.push_back(*m);
-  }
-};
-
-// Smooth test motion of site s at round i (radians).
-Eigen::Vector3d motion(int s, int i) {
-  return {0.3 * std::sin(0.05 * i + s), 0.4 * std::sin(0.07 * i + 0.5 * s), 0.5 * std::cos(0.04 * i - s)};
-}
+using test::test_motion;
 
 std::uint8_t byte_of(std::int64_t v, int b) {
   return static_cast<std::uint8_t>((static_cast<std::uint64_t>(v) >> (8 * b)) & 0xFFU);
@@ -93,9 +70,7 @@ class HidServer : public ::testing::Test {
     test::write_fake_model(dir_ + "model.fake", 4);
     lcm_ = std::make_shared<lcm::LCM>("memq://");
     ASSERT_TRUE(lcm_->good());
-    lcm_->subscribe("IMUPOSE_POSE", &Collector::on_pose, &got_);
-    lcm_->subscribe("IMUPOSE_SENSORS", &Collector::on_frame, &got_);
-    lcm_->subscribe("IMUPOSE_STATUS", &Collector::on_status, &got_);
+    got_.subscribe(*lcm_);
     log_ = std::make_shared<std::ostringstream>();
     logger_ =
         std::make_shared<spdlog::logger>("test", std::make_shared<spdlog::sinks::ostream_sink_mt>(*log_));
@@ -134,31 +109,10 @@ class HidServer : public ::testing::Test {
     while (lcm_->handleTimeout(0) > 0) {
     }
   }
-  /// Every pose equals the offline estimator on the frame the daemon published with it.
-  void expect_poses_equal_offline() {
-    ASSERT_EQ(got_.poses.size(), got_.frames.size());
-    test::FakeEstimator offline(4, FeatureRepresentation::kPitchRoll, "offline");
-    PoseOutput out = offline.make_output();
-    SensorFeatures features(FeatureRepresentation::kPitchRoll, 4);
-    Eigen::VectorXd x(8);
-    for (std::size_t k = 0; k < got_.poses.size(); ++k) {
-      const auto& f = got_.frames[k];
-      Eigen::Matrix3Xd ypr(3, 4);
-      for (int site = 0; site < 4; ++site)
-        ypr.col(site) = Eigen::Vector3d(f.yaw[site], f.pitch[site], f.roll[site]);
-      features.compute(ypr, x);
-      offline.compute(x, out);
-      ASSERT_EQ(got_.poses[k].seq, f.seq);
-      for (int j = 0; j < 5; ++j)
-        ASSERT_EQ(got_.poses[k].joint_angles[static_cast<std::size_t>(j)], out.mean(j)) << k;
-      ASSERT_EQ(got_.poses[k].variance[0], out.variance(0));
-    }
-  }
-
   std::string dir_;
   ManualClock clock_{6'000'000'000};
   std::shared_ptr<lcm::LCM> lcm_;
-  Collector got_;
+  test::PoseCollector got_;
   std::shared_ptr<std::ostringstream> log_;
   std::shared_ptr<spdlog::logger> logger_;
 };
@@ -190,7 +144,7 @@ TEST_F(HidServer, FourHidSensorSitesToPosesWithUnplugAndReplug) {
     if (i == 32) fake_hid::reconnect(paths[1]);
     for (int site = 0; site < 4; ++site) {
       Eigen::Vector3d& expect = sent[static_cast<std::size_t>(i)][static_cast<std::size_t>(site)];
-      const Eigen::Vector3d truth = motion(site, i);
+      const Eigen::Vector3d truth = test_motion(site, i);
       if (site % 2 == 0) {
         fake_hid::queue_input(paths[site], tilt_report(truth, expect));
       } else {
@@ -202,7 +156,7 @@ TEST_F(HidServer, FourHidSensorSitesToPosesWithUnplugAndReplug) {
   }
   // Master (pelvis) sample each round → one frame per round.
   ASSERT_EQ(got_.frames.size(), static_cast<std::size_t>(rounds)) << log_->str();
-  expect_poses_equal_offline();
+  test::expect_poses_equal_offline(got_, 4);
   std::size_t rforearm_degraded = 0;
   for (int i = 0; i < rounds; ++i) {
     const auto& f = got_.frames[static_cast<std::size_t>(i)];
@@ -247,7 +201,7 @@ TEST_F(HidServer, OneHubServesFourSitesInConfiguredOrder) {
     r.site_count = 4;
     r.sequence = static_cast<std::uint16_t>(i);
     for (std::size_t k = 0; k < 4; ++k) {
-      const Eigen::Vector3d truth = motion(model_site_of_channel[k], i);
+      const Eigen::Vector3d truth = test_motion(model_site_of_channel[k], i);
       const Eigen::Quaterniond q = ypr_to_quaternion(truth(0), truth(1), truth(2));
       r.sites[k].set_quaternion(q.w(), q.x(), q.y(), q.z());
       r.sites[k].timestamp_us =
@@ -258,12 +212,12 @@ TEST_F(HidServer, OneHubServesFourSitesInConfiguredOrder) {
     pump(s);
   }
   ASSERT_EQ(got_.frames.size(), static_cast<std::size_t>(rounds));  // master pelvis = channel 0
-  expect_poses_equal_offline();
+  test::expect_poses_equal_offline(got_, 4);
   for (int i = 0; i < rounds; ++i) {
     const auto& f = got_.frames[static_cast<std::size_t>(i)];
     for (int k = 0; k < 4; ++k) {
       const int site = model_site_of_channel[k];
-      const Eigen::Vector3d truth = motion(site, i);
+      const Eigen::Vector3d truth = test_motion(site, i);
       EXPECT_NEAR(f.yaw[site], truth(0), 1e-3) << "round " << i << " channel " << k;
       EXPECT_NEAR(f.pitch[site], truth(1), 1e-3);
       EXPECT_NEAR(f.roll[site], truth(2), 1e-3);
