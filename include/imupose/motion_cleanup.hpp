@@ -131,7 +131,9 @@ inline Motion resample(const Motion& m, double rate_hz) {
   }
   const double dt_out = 1.0 / rate_hz;
   const double span = (m.num_frames() - 1) * m.frame_time;
-  const auto n_out = static_cast<Eigen::Index>(std::floor(span / dt_out + 1e-9)) + 1;
+  // BVH frame times are rounded (0.0333333 for 1/30 s): tolerate 1e-4 of an output frame so that
+  // 18 frames of 1/30 s give 36 intervals of 1/60 s, not 35; the last sample is clamped to the end.
+  const auto n_out = static_cast<Eigen::Index>(std::floor(span / dt_out + 1e-4)) + 1;
   const auto cols = m.frames.cols();
   Motion out;
   out.skeleton = m.skeleton;

@@ -74,12 +74,14 @@ joints:
   - name: left_shoulder
     chain: left_arm
     skeleton: [Shoulder_L, UpperArm_L]
-    # arms-down reference: flexion about lateral X, abduction about forward Z', twist about the arm
-    order: XZY
+    # arms-down reference: flexion about lateral X, twist about the arm (Y'), abduction about Z''.
+    # Twist in the middle puts gimbal lock at +-90 deg twist, which waving and raising rarely reach
+    # (with abduction in the middle, lateral waving hits it: 73 deg steps; see README).
+    order: XYZ
     dofs:
       - { name: left_shoulder_flexion, component: 0 }
-      - { name: left_shoulder_abduction, component: 1 }
-      - { name: left_shoulder_twist, component: 2 }
+      - { name: left_shoulder_twist, component: 1 }
+      - { name: left_shoulder_abduction, component: 2 }
   - name: left_elbow
     chain: left_arm
     skeleton: [LowerArm_L]
@@ -97,11 +99,11 @@ joints:
   - name: right_shoulder
     chain: right_arm
     skeleton: [Shoulder_R, UpperArm_R]
-    order: XZY
+    order: XYZ
     dofs:
       - { name: right_shoulder_flexion, component: 0 }
-      - { name: right_shoulder_abduction, component: 1 }
-      - { name: right_shoulder_twist, component: 2 }
+      - { name: right_shoulder_twist, component: 1 }
+      - { name: right_shoulder_abduction, component: 2 }
   - name: right_elbow
     chain: right_arm
     skeleton: [LowerArm_R]

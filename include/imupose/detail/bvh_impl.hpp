@@ -197,6 +197,9 @@ inline void bvh_parse_joint_body(BvhTokenizer& tok, Skeleton& skel, Joint joint,
       const Eigen::Vector3d e = bvh_read_offset(tok);
       tok.expect("}", "closing the End Site block (unbalanced braces)");
       skel.add_end_site(index, e);
+    } else if (bvh_iequals(t, "MOTION")) {
+      tok.fail("found 'MOTION' inside joint '" + name +
+               "' (unbalanced braces: a '}' is missing); expected JOINT, End Site or '}'");
     } else {
       tok.fail("found '" + std::string(t) + "' in joint '" + name + "'; expected JOINT, End Site or '}'");
     }
