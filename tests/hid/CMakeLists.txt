@@ -29,6 +29,11 @@ if(TARGET imupose_hid_fake AND TARGET imupose_server AND EXISTS "${PROJECT_SOURC
   target_link_libraries(test_hid_e2e PRIVATE imupose::server GTest::gtest GTest::gtest_main)
   target_include_directories(test_hid_e2e PRIVATE "${PROJECT_SOURCE_DIR}/tests/server")
   target_compile_definitions(test_hid_e2e PRIVATE POSESERVER_HID_FAKE="$<TARGET_FILE:poseserver_hid_fake>")
+  # The real-model case builds its model with the e2e tests' library-API trainer when it is present.
+  if(EXISTS "${PROJECT_SOURCE_DIR}/tests/e2e/test_model.hpp")
+    target_compile_definitions(test_hid_e2e PRIVATE IMUPOSE_HAVE_TEST_MODEL)
+    target_include_directories(test_hid_e2e PRIVATE "${PROJECT_SOURCE_DIR}/tests/e2e")
+  endif()
   add_dependencies(test_hid_e2e poseserver_hid_fake)
   imupose_set_warnings(test_hid_e2e)
   add_test(NAME test_hid_e2e
