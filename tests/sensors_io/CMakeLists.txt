@@ -6,5 +6,6 @@ if(TARGET imupose_io)
   imupose_add_gtest(test_sensors_data SOURCES test_sensors_data.cpp LIBS imupose_io LABELS data)
   if(TARGET posesynth)
     add_dependencies(test_sensors_data posesynth)  # the end-to-end test runs the tool
+    target_compile_definitions(test_sensors_data PRIVATE IMUPOSE_POSESYNTH="$<TARGET_FILE:posesynth>")
   endif()
 endif()

@@ -177,9 +177,12 @@ TEST(SensorsData, ShortTakeAndDeterministicNoise) {
 
 TEST(SensorsData, PosesynthWritesAWellFormedCsvAndLog) {
   REQUIRE_DATA();
-  const char* bin = std::getenv("IMUPOSE_BINARY_DIR");
-  const std::string exe = std::string(bin != nullptr ? bin : "") + "/apps/posesynth/posesynth";
-  if (!fs::exists(exe)) GTEST_SKIP() << "posesynth not built at " << exe;
+#ifdef IMUPOSE_POSESYNTH
+  const std::string exe = IMUPOSE_POSESYNTH;
+#else
+  const std::string exe;
+  GTEST_SKIP() << "posesynth is not built in this configuration (IMUPOSE_BUILD_APPS off)";
+#endif
   const fs::path dir = fs::temp_directory_path() / ("imupose_posesynth_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const std::string bvh = data_root() + "/bandai-namco-2/walk/dataset-2_walk_elderly_003.bvh";
