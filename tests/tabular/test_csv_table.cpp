@@ -56,7 +56,7 @@ TEST(CsvTable, MissingColumnsAreNamed) {
   EXPECT_EQ(error_of("x:a\n1\n", false), "no error");
   EXPECT_THAT(error_of(""), HasSubstr("empty file"));
   EXPECT_THAT(error_of("x:a,x:a\n1,2\n"), HasSubstr("duplicate column name 'x:a'"));
-  EXPECT_THAT(error_of("x:a,activity\n1,\n"), HasSubstr("('activity') is empty"));
+  EXPECT_THAT(error_of("x:a,activity\n1,\n", false), HasSubstr("('activity') is empty"));
 }
 
 TEST(CsvTable, SelectFeaturesReordersAndListsAllMissing) {
