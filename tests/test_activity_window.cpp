@@ -208,25 +208,26 @@ TEST(WindowSettingsCodec, RoundTripAndCorruption) {
       EXPECT_NE(std::string(e.what()).find("window section at byte"), std::string::npos) << e.what();
     }
   };
-  // Copies of the good encoding with bytes replaced (layout: version u32 @0, mode u8 @4, frames u32 @5,
-  // seconds f64 @9, max rate f64 @17, probability flag u8 @25, stay f64 @26, floor, confidence, prune).
+  // Copies of the good encoding with bytes replaced (layout: mode u8 @0, probability flag u8 @1,
+  // reserved u16 @2, frames u32 @4, seconds f64 @8, max rate @16, stay @24, floor, confidence, prune).
   auto patched = [&good](std::size_t at, std::initializer_list<std::uint8_t> bytes) {
     std::vector<std::uint8_t> b(good);
     for (std::uint8_t v : bytes) b.at(at++) = v;
     return b;
   };
-  expect(patched(4, {3}), "window mode 3");
-  expect(patched(5, {0, 0, 0, 0}), "window frames 0");
-  expect(patched(9, {0x01, 0, 0, 0, 0, 0, 0xf8, 0x7f}), "window seconds is not finite");  // a NaN
-  expect(patched(25, {7}), "probability flag 7");
+  expect(patched(0, {3}), "window mode 3");
+  expect(patched(1, {7}), "probability flag 7");
+  expect(patched(2, {1}), "reserved field is not zero");
+  expect(patched(4, {0, 0, 0, 0}), "window frames 0");
+  expect(patched(8, {0x01, 0, 0, 0, 0, 0, 0xf8, 0x7f}), "window seconds is not finite");  // a NaN
   std::vector<std::uint8_t> longer(good);
   longer.push_back(1);
-  expect(longer, "trailing");
+  expect(longer, "payload has 57 bytes, expected 56");
   // In range for the reader but invalid: stay = 1.5.
   const double bad = 1.5;
   std::uint8_t raw[8];
   std::memcpy(raw, &bad, 8);
-  expect(patched(26, {raw[0], raw[1], raw[2], raw[3], raw[4], raw[5], raw[6], raw[7]}), "hmm_stay");
+  expect(patched(24, {raw[0], raw[1], raw[2], raw[3], raw[4], raw[5], raw[6], raw[7]}), "hmm_stay");
 }
 
 }  // namespace

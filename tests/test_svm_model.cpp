@@ -260,27 +260,38 @@ TEST(SvmModelCodec, EveryTruncationIsAFormatError) {
     const std::vector<std::uint8_t> cut(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(n));
     EXPECT_THROW(decode(cut), FormatError) << "length " << n;
   }
+  EXPECT_NO_THROW(decode(bytes));
 }
 
 TEST(SvmModelCodec, CorruptFieldsAreRejectedWithOffsets) {
   const SvmModel m = small_model();
   const auto good = encode(m);
-  // Layout: version @0, N @4, d @8, S @12, gamma @16, C @24, names @32 ...
+  // Layout: N @0, d @4, S @8, standardised @12, probability @13, reserved @14, gamma @16, C @24,
+  // class names @32 (u32 length + bytes each), then mean, scale, support vectors, ...
   auto b = good;
-  put_u32(b, 0, 7);
-  expect_format_error(b, "version 7");
-  b = good;
-  put_u32(b, 4, 1);
+  put_u32(b, 0, 1);
   expect_format_error(b, "class count 1");
   b = good;
-  put_u32(b, 8, 0);
+  put_u32(b, 4, 0);
   expect_format_error(b, "feature count 0");
   b = good;
-  put_u32(b, 12, 0x7fffffff);
-  expect_format_error(b, "support-vector count");
+  put_u32(b, 8, 0x7fffffff);
+  expect_format_error(b, "need more bytes than the section holds");
   b = good;
-  put_u32(b, 12, static_cast<std::uint32_t>(m.num_support_vectors() - 1));
-  expect_format_error(b, "support vectors is");
+  put_u32(b, 8, static_cast<std::uint32_t>(m.num_support_vectors() - 1));
+  expect_format_error(b, "bytes after the class names");
+  b = good;
+  put_u32(b, 4, 2);  // d = 2 disagrees with the stored doubles
+  expect_format_error(b, "bytes after the class names");
+  b = good;
+  b[12] = 2;
+  expect_format_error(b, "standardisation flag 2");
+  b = good;
+  b[13] = 1;  // claims Platt parameters that are not there
+  expect_format_error(b, "need more bytes than the section holds");
+  b = good;
+  b[14] = 1;
+  expect_format_error(b, "reserved field is not zero");
   b = good;
   put_f64(b, 16, std::nan(""));
   expect_format_error(b, "gamma is not finite");
@@ -290,20 +301,33 @@ TEST(SvmModelCodec, CorruptFieldsAreRejectedWithOffsets) {
   b = good;
   put_f64(b, 24, 0.0);
   expect_format_error(b, "C must be > 0");
+  // Second class name "class1" -> "class0": duplicate.
   b = good;
-  put_u32(b, 8, 2);  // d = 2 disagrees with the standardizer and support-vector sizes
-  expect_format_error(b, "standardizer mean has length 3, expected 2");
-  // A NaN inside the support-vector matrix: find its offset from the layout.
-  std::size_t names_bytes = 4;
+  b[32 + 4 + 6 + 4 + 5] = '0';
+  expect_format_error(b, "is empty or not unique");
+  // A NaN inside the support vectors and a non-positive scale, at offsets from the layout.
+  std::size_t names_bytes = 0;
   for (const auto& s : m.class_names) names_bytes += 4 + s.size();
-  const std::size_t sv_at = 32 + names_bytes + 1 + (4 + 8 * 3) * 2;
+  const std::size_t mean_at = 32 + names_bytes;
   b = good;
-  put_f64(b, sv_at + 8 + 8 * 5, std::nan(""));
-  expect_format_error(b, "support vectors is not finite");
+  put_f64(b, mean_at + 8 * 3 + 8, 0.0);
+  expect_format_error(b, "feature scale is not positive");
+  b = good;
+  put_f64(b, mean_at + 8 * 6 + 8 * 5, std::nan(""));
+  try {
+    decode(b);
+    ADD_FAILURE() << "NaN support vector accepted";
+  } catch (const FormatError& e) {
+    // base offset 100 + position of the NaN
+    EXPECT_NE(std::string(e.what()).find("at byte " + std::to_string(100 + mean_at + 48 + 40) +
+                                         ": support vector is not finite"),
+              std::string::npos)
+        << e.what();
+  }
   b = good;
   b.push_back(0);
-  expect_format_error(b, "trailing");
-  // Duplicate class names.
+  expect_format_error(b, "bytes after the class names");
+  // Duplicate class names cannot be written either.
   SvmModel dup = m;
   dup.class_names[1] = dup.class_names[0];
   EXPECT_THROW(encode(dup), InvalidArgument);

@@ -30,6 +30,7 @@
 #include "imupose/error.hpp"
 #include "imupose/gp_regression.hpp"
 #include "imupose/hmm_filter.hpp"
+#include "imupose/model.hpp"
 #include "imupose/svm_model.hpp"
 
 namespace imupose {
@@ -95,6 +96,11 @@ class Estimator {
     raw_weights_ = Eigen::VectorXd::Zero(n);
     decision_ = Eigen::VectorXd::Zero(n);
   }
+
+  /// From a loaded model (model_file.hpp): its GPs, classifier and window settings (WindowSettings{}
+  /// when the file has none). The Estimator keeps its own copy, so `model` may go away.
+  explicit Estimator(const Model& model, const EstimatorOptions& options = {})
+      : Estimator(model.activities, model.classifier, model.window.value_or(WindowSettings{}), options) {}
 
   /// One raw frame (d features) at time `utime_us` (used by a time window). Returns false and changes
   /// nothing when x has the wrong size or is not finite. noexcept, allocation-free.

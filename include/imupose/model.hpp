@@ -1,23 +1,24 @@
 // The trained model as one object: metadata (what the inputs and outputs mean), one GP per activity,
-// and — in later issues — the activity classifier and the activity-window settings. It is what the
-// binary model file (model_file.hpp, format in models/README.md) stores and what an Estimator loads.
+// the activity classifier (one-vs-all SVM, svm_model.hpp) and the activity-window settings
+// (activity_window.hpp). It is what the binary model file (model_file.hpp, format in models/README.md)
+// stores and what an Estimator (estimator.hpp) loads.
 //
-// Extension point: the SVM classifier (include/imupose/svm_model.hpp, struct SvmModel) and the window
-// settings (include/imupose/activity_window.hpp, struct WindowSettings) are added as
-//     std::optional<SvmModel> classifier;   // section kind 3
-//     std::optional<WindowSettings> window; // section kind 4
-// members here, each stored in its own section of the model file. Sections this build does not know
-// and that are flagged optional are kept verbatim in `unknown_sections`, so loading and re-saving a
-// file written by a newer build loses nothing.
+// The classifier (section kind 3) and the window settings (section kind 4) are optional members: a
+// single-activity model needs neither, and an Estimator uses WindowSettings{} when none is stored.
+// Sections this build does not know and that are flagged optional are kept verbatim in
+// `unknown_sections`, so loading and re-saving a file written by a newer build loses nothing.
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "imupose/activity_window.hpp"
 #include "imupose/error.hpp"
 #include "imupose/gp_regression.hpp"
+#include "imupose/svm_model.hpp"
 
 namespace imupose {
 
@@ -44,7 +45,9 @@ struct RawSection {
 
 struct Model {
   ModelMetadata metadata;
-  std::vector<GpModel> activities;  ///< one GP per activity, all with the same input and output dimension
+  std::vector<GpModel> activities;     ///< one GP per activity, all with the same input and output dimension
+  std::optional<SvmModel> classifier;  ///< activity classifier: one class per activity GP (by name)
+  std::optional<WindowSettings> window;  ///< how classifications become activity weights
   std::vector<RawSection> unknown_sections;
 
   [[nodiscard]] Eigen::Index input_dim() const noexcept {
@@ -88,6 +91,19 @@ struct Model {
                             std::to_string(output_dim()) + " outputs");
     if (!std::isfinite(md.sample_rate_hz) || md.sample_rate_hz < 0)
       throw InvalidArgument("Model: sample rate must be finite and >= 0 (0 = unknown)");
+    if (classifier) {
+      classifier->validate();
+      if (classifier->dim() != input_dim())
+        throw InvalidArgument("Model: classifier takes " + std::to_string(classifier->dim()) +
+                              " features, the GPs " + std::to_string(input_dim()));
+      if (classifier->num_classes() != static_cast<Eigen::Index>(activities.size()))
+        throw InvalidArgument("Model: classifier has " + std::to_string(classifier->num_classes()) +
+                              " classes for " + std::to_string(activities.size()) + " activity GPs");
+      for (const auto& name : classifier->class_names)
+        if (find(name) == nullptr)
+          throw InvalidArgument("Model: classifier class '" + name + "' has no activity GP");
+    }
+    if (window) window->validate();
   }
 };
 

@@ -10,9 +10,9 @@
 // and nothing is allocated beyond a small constant factor of the file's size.
 //
 // Extension: sections of kinds this build does not know are rejected when their "required" flag is set
-// and kept verbatim (Model::unknown_sections) otherwise. The SVM classifier (kind 3) and the activity
-// window (kind 4) are reserved for the next issue: add their codec next to detail/model_file_sections.hpp,
-// a `case` in decode_section() below and a write in model_to_bytes().
+// and kept verbatim (Model::unknown_sections) otherwise. The SVM classifier (kind 3, codec
+// SvmModel::encode/decode in svm_model.hpp) and the activity window (kind 4, WindowSettings::encode/
+// decode in activity_window.hpp) are optional members of Model, written with the required flag.
 #pragma once
 
 #include <array>
@@ -45,8 +45,8 @@ inline constexpr std::uint32_t kModelMaxSections = 1U << 16U;
 enum class SectionKind : std::uint32_t {
   kMetadata = 1,  ///< exactly one, required
   kGp = 2,        ///< one per activity, required
-  kSvm = 3,       ///< reserved: activity classifier (next issue)
-  kWindow = 4,    ///< reserved: activity-window settings (next issue)
+  kSvm = 3,       ///< activity classifier (one-vs-all SVM), 0 or 1, required
+  kWindow = 4,    ///< activity-window settings, 0 or 1, required
 };
 inline constexpr std::uint32_t kSectionRequired =
     1U;  ///< flags bit 0: a reader that does not know the kind must fail
@@ -108,7 +108,16 @@ inline std::vector<std::uint8_t> model_to_bytes(const Model& model) {
     detail::encode_gp(g, w);
     payloads.push_back({static_cast<std::uint32_t>(SectionKind::kGp), kSectionRequired, w.release()});
   }
-  // (next issue: SVM classifier and window settings sections go here)
+  if (model.classifier) {
+    detail::ByteWriter w;
+    model.classifier->encode(w);
+    payloads.push_back({static_cast<std::uint32_t>(SectionKind::kSvm), kSectionRequired, w.release()});
+  }
+  if (model.window) {
+    detail::ByteWriter w;
+    model.window->encode(w);
+    payloads.push_back({static_cast<std::uint32_t>(SectionKind::kWindow), kSectionRequired, w.release()});
+  }
   for (const RawSection& s : model.unknown_sections) payloads.push_back({s.kind, s.flags, s.payload});
 
   std::vector<detail::SectionEntry> entries;
@@ -225,6 +234,14 @@ inline Model model_from_bytes(const std::uint8_t* data, std::size_t size,
         model.activities.push_back(std::move(g));
         break;
       }
+      case SectionKind::kSvm:
+        if (model.classifier) r.fail_at(0, "second svm section");
+        model.classifier = SvmModel::decode(r);
+        break;
+      case SectionKind::kWindow:
+        if (model.window) r.fail_at(0, "second window section");
+        model.window = WindowSettings::decode(r);
+        break;
       default:
         if ((e.flags & kSectionRequired) != 0U)
           r.fail_at(0, "section kind " + std::to_string(e.kind) +

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <vector>
 
+#include "imupose/estimator.hpp"
 #include "imupose/model_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -19,6 +20,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       double var = 0;
       if (!imupose::predict_frame(gp, Eigen::VectorXd::Zero(gp.input_dim()), out, scratch, &var))
         std::abort();
+    }
+    // With a classifier (or a single GP) the model must drive an Estimator: one frame through SVM,
+    // window and blend, returning finite values.
+    if (model.classifier || model.activities.size() == 1) {
+      imupose::Estimator est(model);
+      if (!est.update(Eigen::VectorXd::Zero(model.input_dim())) || !est.mean().allFinite()) std::abort();
     }
     // Saving a loaded model and loading it again is a fixed point (nothing lost, nothing invented).
     const std::vector<std::uint8_t> once = imupose::model_to_bytes(model);
