@@ -10,16 +10,17 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-set(IMUPOSE_TEST_ENV "IMUPOSE_DATA_ROOT=${IMUPOSE_DATA_ROOT}"
-                     "IMUPOSE_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
-                     "IMUPOSE_BINARY_DIR=${PROJECT_BINARY_DIR}")
+# One variable only: gtest_discover_tests (CMake 3.25) passes just the first element of a list-valued
+# ENVIRONMENT property on; source and binary folders reach the tests as compile definitions instead.
+set(IMUPOSE_TEST_ENV "IMUPOSE_DATA_ROOT=${IMUPOSE_DATA_ROOT}")
 
-# imupose_add_gtest(<name> SOURCES ... [LIBS ...] [LABELS ...])
+# imupose_add_gtest(<name> SOURCES ... [LIBS ...] [LABELS <one label>])
 function(imupose_add_gtest name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE imupose::imupose GTest::gtest GTest::gmock GTest::gtest_main ${ARG_LIBS})
-  target_compile_definitions(${name} PRIVATE IMUPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_compile_definitions(${name} PRIVATE IMUPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                            IMUPOSE_BINARY_DIR="${PROJECT_BINARY_DIR}")
   imupose_set_warnings(${name})
   gtest_discover_tests(${name} PROPERTIES ENVIRONMENT "${IMUPOSE_TEST_ENV}" LABELS "${ARG_LABELS}"
                        DISCOVERY_TIMEOUT 60)
