@@ -265,22 +265,26 @@ struct hid_device_info* hid_enumerate(unsigned short vendor_id, unsigned short p
     if (!d.connected) continue;
     if (vendor_id != 0 && d.info.vendor_id != vendor_id) continue;
     if (product_id != 0 && d.info.product_id != product_id) continue;
-    auto* info = static_cast<hid_device_info*>(std::calloc(1, sizeof(hid_device_info)));
-    if (info == nullptr) break;
-    info->path = strdup(path.c_str());
-    info->vendor_id = d.info.vendor_id;
-    info->product_id = d.info.product_id;
-    info->serial_number = imupose::fake_hid::wdup(d.info.serial_number);
-    info->release_number = d.info.release_number;
-    info->manufacturer_string = imupose::fake_hid::wdup(d.info.manufacturer);
-    info->product_string = imupose::fake_hid::wdup(d.info.product);
-    info->usage_page = d.info.usage_page;
-    info->usage = d.info.usage;
-    info->interface_number = d.info.interface_number;
-    info->bus_type = HID_API_BUS_USB;
-    info->next = nullptr;
-    *tail = info;
-    tail = &info->next;
+    std::vector<std::pair<std::uint16_t, std::uint16_t>> usages{{d.info.usage_page, d.info.usage}};
+    usages.insert(usages.end(), d.info.more_usages.begin(), d.info.more_usages.end());
+    for (const auto& [page, usage] : usages) {
+      auto* info = static_cast<hid_device_info*>(std::calloc(1, sizeof(hid_device_info)));
+      if (info == nullptr) break;
+      info->path = strdup(path.c_str());
+      info->vendor_id = d.info.vendor_id;
+      info->product_id = d.info.product_id;
+      info->serial_number = imupose::fake_hid::wdup(d.info.serial_number);
+      info->release_number = d.info.release_number;
+      info->manufacturer_string = imupose::fake_hid::wdup(d.info.manufacturer);
+      info->product_string = imupose::fake_hid::wdup(d.info.product);
+      info->usage_page = page;
+      info->usage = usage;
+      info->interface_number = d.info.interface_number;
+      info->bus_type = HID_API_BUS_USB;
+      info->next = nullptr;
+      *tail = info;
+      tail = &info->next;
+    }
   }
   return head;
 }

@@ -19,6 +19,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace imupose::fake_hid {
@@ -35,6 +36,9 @@ struct FakeDevice {
   std::uint16_t usage = 0;
   int interface_number = 0;
   std::vector<std::uint8_t> report_descriptor;
+  /// Further top-level collections: hidapi 0.13 (hidraw) lists one entry per top-level usage, all with
+  /// the same path.
+  std::vector<std::pair<std::uint16_t, std::uint16_t>> more_usages;
 };
 
 /// Removes every device and resets all counters.

@@ -90,6 +90,24 @@ TEST_F(HidSourceTest, AmbiguousSelectorIsRefusedNarrowOneOpensThatDevice) {
   EXPECT_EQ(fake_hid::open_handles(kIncl2), 0);
 }
 
+TEST_F(HidSourceTest, EntriesSharingAPathAreOneDevice) {
+  // hidapi 0.13 enumerates every top-level collection of a hidraw node as its own entry.
+  fake_hid::FakeDevice combo =
+      device("/dev/hidraw6", 0x0006, L"TWO", 0x20, 0x01, fake_hid::inclinometer_3d_descriptor());
+  combo.more_usages = {{0x20, 0x8A}};
+  fake_hid::add_device(combo);
+  HidSourceConfig c = config();
+  c.selector.serial_number = "TWO";
+  EXPECT_EQ(select_hid_devices(c.selector, enumerate_hid_devices()).size(), 2U);
+  HidSource s(c);
+  s.open();
+  EXPECT_EQ(s.open_info().device.path, "/dev/hidraw6");
+  c.selector.usage = 0x8A;  // selecting by the second collection's usage finds the same node
+  HidSource by_usage(c);
+  by_usage.open();
+  EXPECT_EQ(by_usage.open_info().device.path, "/dev/hidraw6");
+}
+
 TEST_F(HidSourceTest, SelectsByUsageAndNeverOpensAnUnenumeratedPath) {
   HidSourceConfig c = config();
   c.selector.usage_page = 0x20;

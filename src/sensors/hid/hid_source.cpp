@@ -60,7 +60,13 @@ std::int64_t HidSource::now_us() const noexcept {
 void HidSource::open() {
   close();
   const auto all = enumerate_hid_devices();
-  const auto matches = select_hid_devices(config_.selector, all);
+  // hidapi 0.13 lists one entry per top-level collection, all with the same hidraw path: one device.
+  std::vector<HidDeviceEntry> matches;
+  for (const auto& m : select_hid_devices(config_.selector, all)) {
+    bool seen = false;
+    for (const auto& k : matches) seen = seen || k.path == m.path;
+    if (!seen) matches.push_back(m);
+  }
   if (matches.empty())
     throw DeviceError("HID source " + config_.selector.describe() + ": no enumerated device matches (" +
                       std::to_string(all.size()) + " HID interfaces present; see poseserver --list-devices)");
