@@ -12,6 +12,7 @@
 
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,7 +27,8 @@ int main(int argc, char** argv) {
       "posesynth: BVH motion capture -> virtual orientation sensors (yaw/pitch/roll, noise model) -> "
       "the tabular training CSV (sequence, activity, x:<feature>, y:<joint dof> [rad]) and optionally "
       "the raw sensor log"};
-  std::string bvh_path, body_model_path, out_path, log_path, noise_spec = "default", features = "pitch_roll";
+  std::string bvh_path, body_model_path, out_path, log_path, real_log_path, noise_spec = "default",
+                                                                            features = "pitch_roll";
   std::string activity = "unlabelled", sequence, actor;
   std::string body_model_dir = imupose::io::default_body_model_dir().string();
   int sensors = 4;
@@ -62,6 +64,14 @@ int main(int argc, char** argv) {
   app.add_option("--out", out_path, "output tabular CSV")->required();
   app.add_option("--sensor-log", log_path, "also write the raw sensor log (CSV) here");
   app.add_option("--start-utime", start_utime, "utime [us] of the first frame in the sensor log");
+  app.add_option(
+         "--real-log", real_log_path,
+         "a real sensor log recorded with the take: its clock offset is estimated by cross-correlation "
+         "with the virtual sensors and its readings (resampled to the frames, no noise added) replace them")
+      ->check(CLI::ExistingFile);
+  double max_offset = 10.0;
+  app.add_option("--max-offset", max_offset, "largest clock offset searched with --real-log [s]")
+      ->check(CLI::PositiveNumber);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -76,6 +86,7 @@ int main(int argc, char** argv) {
     options.seed = seed;
     options.rate_hz = rate;
     options.drop_leading_frames = !keep_leading;
+    options.alignment.max_offset_s = max_offset;
 
     imupose::Motion motion = imupose::load_bvh(bvh_path);
     imupose::BodyModel model;
@@ -100,9 +111,16 @@ int main(int argc, char** argv) {
     set.sites = imupose::site_names(options.layout);
     set.feature_names = imupose::feature_names(set.sites, options.representation);
     set.target_names = model.dof_names();
+    std::optional<imupose::io::SensorLog> real_log;
+    if (!real_log_path.empty()) real_log = imupose::io::read_sensor_log(real_log_path);
     set.sequences.push_back(imupose::io::synthesize_sequence(motion, model, options, actor, activity,
-                                                             sequence, first_frame, last_frame));
+                                                             sequence, first_frame, last_frame,
+                                                             real_log ? &*real_log : nullptr));
     const imupose::io::SequenceData& s = set.sequences.front();
+    if (s.alignment)
+      std::cerr << "posesynth: " << real_log_path << ": clock offset " << s.alignment->offset_s
+                << " s (mocap time = log time + offset), correlation peak " << s.alignment->correlation
+                << ", " << s.alignment->frames_dropped << " frames outside the log dropped\n";
     // Write the log first: if it fails, no CSV claims a log exists; both writes are atomic.
     if (!log_path.empty())
       imupose::io::write_sensor_log(log_path, imupose::io::sequence_sensor_log(s, set.sites, start_utime));
