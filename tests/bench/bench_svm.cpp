@@ -6,11 +6,16 @@
 // an equivalent set is generated here (fixed seed). Features are standardised before timing starts.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <fstream>
 #include <random>
 #include <string>
+#include <vector>
 
+#include "imupose/estimator.hpp"
+#include "imupose/gp_regression.hpp"
 #include "imupose/standardizer.hpp"
 #include "imupose/svm_model.hpp"
 
@@ -137,6 +142,72 @@ void BM_ClassifyFrame(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ClassifyFrame)->Arg(500)->Arg(2000)->Arg(4000)->Unit(benchmark::kMicrosecond);
+
+imupose::SvmModel synthetic_svm(Eigen::Index s, int classes, int dim, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n01;
+  imupose::SvmModel m;
+  m.class_names = class_names(classes);
+  m.gamma = 1.0 / dim;
+  m.c = 1;
+  m.support_vectors = Eigen::MatrixXd::NullaryExpr(s, dim, [&] { return n01(rng); });
+  m.coefficients = Eigen::MatrixXd::NullaryExpr(s, classes, [&] { return 0.01 * n01(rng); });
+  m.bias = Eigen::VectorXd::Constant(classes, -1.0);
+  m.standardizer = imupose::Standardizer::fit(m.support_vectors);
+  return m;
+}
+
+// Full Estimator::update: SVM (range(0) support vectors, 6 classes) + 15-frame histogram + GP mean of
+// the active activities; 6 activity GPs of M = 500, d = 8, D = 35. range(1) = 1: one activity active
+// (class 0 always wins), 2: two activities alternate so the window blends two GPs. Counters p50/p99
+// are per-update wall times measured around each call.
+void BM_EstimatorUpdate(benchmark::State& state) {
+  const int classes = 6;
+  const int dim = 8;
+  const int outputs = 35;
+  const Eigen::Index m_train = 500;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> n01;
+  std::vector<imupose::GpModel> gps;
+  for (int a = 0; a < classes; ++a) {
+    const Eigen::MatrixXd x = Eigen::MatrixXd::NullaryExpr(m_train, dim, [&] { return n01(rng); });
+    const Eigen::MatrixXd y = Eigen::MatrixXd::NullaryExpr(m_train, outputs, [&] { return n01(rng); });
+    imupose::GpFitOptions o;
+    o.optimize = false;
+    o.initial = imupose::SeKernelParams::isotropic(1.0, 2.0, 0.1);
+    gps.push_back(imupose::fit_gp("c" + std::to_string(a), x, y, o).model);
+  }
+  imupose::SvmModel svm = synthetic_svm(state.range(0), classes, dim, 11);
+  svm.bias(0) = 100.0;  // class 0 always wins ...
+  const bool two = state.range(1) == 2;
+  if (two) svm.bias(1) = 100.0;  // ... or classes 0 and 1 share the decision by the SV terms
+  imupose::Estimator est(gps, svm, imupose::WindowSettings{});
+  std::vector<Eigen::VectorXd> frames;
+  for (int i = 0; i < 64; ++i) frames.push_back(Eigen::VectorXd::NullaryExpr(dim, [&] { return n01(rng); }));
+  std::vector<double> us;
+  us.reserve(1 << 20);
+  std::size_t i = 0;
+  double evaluated = 0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    est.update(frames[i++ % frames.size()]);
+    const auto t1 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(est.mean().data());
+    evaluated += est.evaluated_models();
+    if (us.size() < us.capacity()) us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+  }
+  std::sort(us.begin(), us.end());
+  if (!us.empty()) {
+    state.counters["p50_us"] = us[us.size() / 2];
+    state.counters["p99_us"] = us[us.size() * 99 / 100];
+  }
+  state.counters["gps_evaluated"] = evaluated / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_EstimatorUpdate)
+    ->Args({500, 1})
+    ->Args({2000, 1})
+    ->Args({2000, 2})
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
