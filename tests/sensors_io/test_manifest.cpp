@@ -130,8 +130,8 @@ TEST_F(ManifestTest, ListsAllProblemsAtOnce) {
                    manifest("  - { file: \"walk/a.bvh\", actor: x, activity: walk, skeleton: tiny }\n"), o),
                InvalidArgument);
   // The manifest's own minimum applies when the option is left at -1, and the option overrides it.
-  const std::string strict =
-      manifest("  - { file: \"walk/a.bvh\", actor: x, activity: walk, skeleton: tiny }\n", "min_frames: 50\n");
+  const std::string strict = manifest(
+      "  - { file: \"walk/a.bvh\", actor: x, activity: walk, skeleton: tiny }\n", "min_frames: 50\n");
   EXPECT_THROW((void)load_manifest(strict), InvalidArgument);
   o.min_frames = 10;
   EXPECT_EQ(load_manifest(strict, o).entries.size(), 1u);
