@@ -145,4 +145,20 @@ inline std::string source_dir() {
 #endif
 }
 
+/// Reads tests/data/svm_reference/<name>.txt; returns the path on failure (empty on success).
+inline std::string load_libsvm_case(const std::string& name, LibsvmReference& ref) {
+  const std::string path = source_dir() + "/tests/data/svm_reference/" + name + ".txt";
+  return read_libsvm_reference(path, ref) ? std::string() : path;
+}
+
+/// f(p) = sum_i alpha_i y_i exp(-gamma |x_i - p|^2) + b, computed directly from a binary solution.
+template <typename P>
+double binary_decision(const Eigen::MatrixXd& x, const Eigen::VectorXi& y, const Eigen::VectorXd& alpha,
+                       double b, double gamma, const Eigen::MatrixBase<P>& p) {
+  double f = b;
+  for (Eigen::Index i = 0; i < x.rows(); ++i)
+    if (alpha(i) > 0) f += alpha(i) * y(i) * std::exp(-gamma * (x.row(i) - p).squaredNorm());
+  return f;
+}
+
 }  // namespace imupose::test

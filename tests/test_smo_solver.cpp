@@ -205,8 +205,8 @@ class SmoVsLibsvm : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(SmoVsLibsvm, ObjectiveBiasAndDecisionsAgree) {
   test::LibsvmReference ref;
-  const std::string path = test::source_dir() + "/tests/data/svm_reference/" + GetParam() + ".txt";
-  ASSERT_TRUE(test::read_libsvm_reference(path, ref)) << "cannot read " << path;
+  const std::string missing = test::load_libsvm_case(GetParam(), ref);
+  ASSERT_TRUE(missing.empty()) << "cannot read " << missing;
   SmoOptions opt;
   opt.c = ref.c;
   opt.gamma = ref.gamma;
@@ -225,10 +225,7 @@ TEST_P(SmoVsLibsvm, ObjectiveBiasAndDecisionsAgree) {
     const Eigen::VectorXd& dec_ref = ref.decision[static_cast<std::size_t>(k)];
     int agree = 0;
     for (Eigen::Index t = 0; t < ref.test_x.rows(); ++t) {
-      double f = r.b;
-      for (Eigen::Index i = 0; i < ref.train_x.rows(); ++i)
-        if (r.alpha(i) > 0)
-          f += r.alpha(i) * y(i) * rbf_kernel(ref.train_x.row(i), ref.test_x.row(t), opt.gamma);
+      const double f = test::binary_decision(ref.train_x, y, r.alpha, r.b, opt.gamma, ref.test_x.row(t));
       if ((f >= 0) == (dec_ref(t) >= 0)) ++agree;
     }
     EXPECT_GE(agree, 0.995 * static_cast<double>(ref.test_x.rows()));

@@ -63,9 +63,7 @@ TEST(SvmModel, UnionStorageReproducesEveryBinaryMachine) {
     EXPECT_EQ(r.b, m.bias(k));
     SvmWorkspace ws = m.workspace();
     for (Eigen::Index t = 0; t < data.x.rows(); t += 7) {
-      double f = r.b;
-      for (Eigen::Index i = 0; i < data.x.rows(); ++i)
-        if (r.alpha(i) > 0) f += r.alpha(i) * y(i) * rbf_kernel(data.x.row(i), data.x.row(t), o.gamma);
+      const double f = test::binary_decision(data.x, y, r.alpha, r.b, o.gamma, data.x.row(t));
       m.decision_values(data.x.row(t).transpose(), ws, ws.decision);
       EXPECT_NEAR(ws.decision(k), f, 1e-10);
     }
@@ -76,8 +74,8 @@ class SvmModelVsLibsvm : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(SvmModelVsLibsvm, DecisionValuesAgreeWithLibsvm) {
   test::LibsvmReference ref;
-  const std::string path = test::source_dir() + "/tests/data/svm_reference/" + GetParam() + ".txt";
-  ASSERT_TRUE(test::read_libsvm_reference(path, ref)) << "cannot read " << path;
+  const std::string missing = test::load_libsvm_case(GetParam(), ref);
+  ASSERT_TRUE(missing.empty()) << "cannot read " << missing;
   OneVsAllOptions o;
   o.c = ref.c;
   o.gamma = ref.gamma;
