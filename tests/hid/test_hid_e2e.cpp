@@ -10,9 +10,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
+#include <iostream>
 #include <string>
 #include <vector>
 
@@ -147,6 +149,16 @@ class HidEndToEnd : public ::testing::Test {
     }
   }
 
+  /// Reported, not asserted (no timed tests): the daemon's receive → publish latency per pose.
+  void print_latency(const char* what) const {
+    std::vector<int> lat;
+    for (const auto& p : got_.poses) lat.push_back(p.latency_us);
+    std::sort(lat.begin(), lat.end());
+    if (lat.empty()) return;
+    std::cout << "[note] daemon latency (HID receive -> publish), " << what << ": p50 " << lat[lat.size() / 2]
+              << " us, p99 " << lat[lat.size() * 99 / 100] << " us over " << lat.size() << " poses\n";
+  }
+
   std::string dir_;
   test::PoseCollector got_;
 };
@@ -156,6 +168,7 @@ TEST_F(HidEndToEnd, HubThroughPoseserverToLcmSubscriber) {
   run_daemon("model.fake");
   expect_frames_are_the_reports();
   test::expect_poses_equal_offline(got_, 4);
+  print_latency("fake estimator");
 }
 
 #ifdef IMUPOSE_HAVE_TEST_MODEL
@@ -192,6 +205,7 @@ TEST_F(HidEndToEnd, RealModelPosesEqualOfflineEstimator) {
     ASSERT_EQ(p.frame_class, offline.frame_class());
     ASSERT_EQ(p.window_class, offline.window_class());
   }
+  print_latency("real model (2 GPs, M=120, + SVM)");
 }
 #endif
 
