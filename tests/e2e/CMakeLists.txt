@@ -9,8 +9,9 @@ imupose_set_warnings(poseserver_fake)
 
 add_executable(test_e2e_poseserver test_e2e_poseserver.cpp)
 target_link_libraries(test_e2e_poseserver PRIVATE imupose::imupose imupose::server GTest::gtest GTest::gtest_main util)
+target_compile_definitions(test_e2e_poseserver PRIVATE IMUPOSE_BINARY_DIR="${PROJECT_BINARY_DIR}")
 imupose_set_warnings(test_e2e_poseserver)
-add_dependencies(test_e2e_poseserver poseserver_fake posesub)
+add_dependencies(test_e2e_poseserver poseserver_fake poseserver posesub)
 add_test(NAME e2e_poseserver
          COMMAND "${PROJECT_SOURCE_DIR}/scripts/netns-run" "$<TARGET_FILE:test_e2e_poseserver>")
-set_tests_properties(e2e_poseserver PROPERTIES LABELS "e2e" ENVIRONMENT "${IMUPOSE_TEST_ENV}" TIMEOUT 300)
+set_tests_properties(e2e_poseserver PROPERTIES LABELS "e2e" ENVIRONMENT "IMUPOSE_DATA_ROOT=${IMUPOSE_DATA_ROOT}" TIMEOUT 300)

@@ -19,9 +19,11 @@
 #include "../server/fake_estimator.hpp"
 #include "e2e_util.hpp"
 #include "imupose/bvh.hpp"
+#include "imupose/estimator.hpp"
 #include "imupose/kinematics.hpp"
 #include "imupose/sensor_features.hpp"
 #include "imupose/virtual_sensor.hpp"
+#include "test_model.hpp"
 
 namespace {
 
@@ -81,6 +83,7 @@ class Streamer {
     stop_ = true;
     thread_.join();
   }
+  void alternate_activities(bool on) { alternate_ = on; }
   void pause(int site, bool p) { paused_[static_cast<std::size_t>(site)] = p; }
   /// Inserts `n` garbage bytes (incl. fake headers and a corrupt packet) before the next packets of site.
   void inject_garbage(int site, int n) { garbage_[static_cast<std::size_t>(site)] = n; }
@@ -105,7 +108,10 @@ class Streamer {
             junk.insert(junk.end(), bad.begin(), bad.end());
             sensors_[s]->write_bytes(junk.data(), junk.size());
           }
-          sensors_[s]->send(index, tracks_.ypr[s].row(k % tracks_.frames()).transpose());
+          Eigen::Vector3d v = tracks_.ypr[s].row(k % tracks_.frames()).transpose();
+          // Optionally switch "activity" every 0.5 s: the test model's second class is pitch + 0.3 rad.
+          if (alternate_ && (k / 100) % 2 == 1) v.y() = std::clamp(v.y() + 0.3, -1.5, 1.5);
+          sensors_[s]->send(index, v);
         }
       }
       ++index;
@@ -118,6 +124,7 @@ class Streamer {
   std::array<std::atomic<bool>, 8> paused_;
   std::array<std::atomic<int>, 8> garbage_;
   std::atomic<bool> stop_{false};
+  std::atomic<bool> alternate_{false};
   std::mutex mu_;
   std::thread thread_;
 };
@@ -192,7 +199,7 @@ class E2e : public ::testing::Test {
           << "not inside a private network namespace with multicast on lo: run through scripts/netns-run";
     }
     bin_ = env("IMUPOSE_BINARY_DIR");
-    ASSERT_FALSE(bin_.empty()) << "IMUPOSE_BINARY_DIR not set (ctest sets it)";
+    if (bin_.empty()) bin_ = IMUPOSE_BINARY_DIR;  // the build folder this test was compiled for
     daemon_ = bin_ + "/tests/e2e/poseserver_fake";
     posesub_ = bin_ + "/apps/posesub/posesub";
     dir_ = testing::TempDir() + "imupose_e2e_" + std::to_string(getpid()) + "_" +
@@ -212,9 +219,10 @@ class E2e : public ::testing::Test {
   }
 
   void write_config(const std::string& extra = "",
-                    const std::string& output = "{ trigger: rate, rate_hz: 100 }") {
+                    const std::string& output = "{ trigger: rate, rate_hz: 100 }",
+                    const std::string& model = "model.fake") {
     std::ofstream c(dir_ + "server.yaml");
-    c << "model: model.fake\nsites: [left_wrist, right_wrist, left_shin, right_shin]\nsensors:\n";
+    c << "model: " << model << "\nsites: [left_wrist, right_wrist, left_shin, right_shin]\nsensors:\n";
     for (std::size_t s = 0; s < kSites.size(); ++s)
       c << "  - { type: rvc_tty, site: " << kSites[s] << ", path: " << sensors_[s]->link() << " }\n";
     c << "output: " << output << "\n"
@@ -223,7 +231,7 @@ class E2e : public ::testing::Test {
       << extra;
   }
 
-  void start(bool with_status = false) {
+  void start(bool with_status = false, const std::string& daemon = "") {
     std::vector<std::string> sub_args = {posesub_, "--csv", "--frames"};
     if (with_status) sub_args.push_back("--status");
     sub_ = std::make_unique<Child>(sub_args, dir_ + "sub.out", dir_ + "sub.err");
@@ -231,9 +239,9 @@ class E2e : public ::testing::Test {
     std::vector<FakeRvcSensor*> raw;
     for (auto& s : sensors_) raw.push_back(s.get());
     streamer_ = std::make_unique<Streamer>(raw, tracks_);
-    daemon_proc_ =
-        std::make_unique<Child>(std::vector<std::string>{daemon_, "--config", dir_ + "server.yaml"},
-                                dir_ + "daemon.out", dir_ + "daemon.err");
+    daemon_proc_ = std::make_unique<Child>(
+        std::vector<std::string>{daemon.empty() ? daemon_ : daemon, "--config", dir_ + "server.yaml"},
+        dir_ + "daemon.out", dir_ + "daemon.err");
   }
 
   std::string log() const { return read_file(dir_ + "daemon.err"); }
@@ -312,6 +320,55 @@ TEST_F(E2e, PosesReachSubscriberAndEqualOfflineEstimate) {
   EXPECT_NE(log().find("sensor_close sensor=rvc:tty:"), std::string::npos);  // last counters logged
 }
 
+TEST_F(E2e, RealModelPosesEqualOfflineEstimator) {
+  // A real model file (2 activity GPs + SVM, gravity features, 35 joints) made through the library API,
+  // the shipped poseserver binary, and imupose::Estimator run offline over the frames the daemon used.
+  TestModelSpec spec;
+  spec.sites = kSites;
+  spec.activities = 2;
+  spec.frames_per_activity = 150;
+  const Model model = make_test_model(tracks_.ypr, spec);
+  save_model(model, dir_ + "model.imp");
+  write_config("", "{ trigger: rate, rate_hz: 100 }", "model.imp");
+  start(false, bin_ + "/apps/poseserver/poseserver");
+  streamer_->alternate_activities(true);
+  ASSERT_TRUE(wait_more_poses(400)) << log();
+  EXPECT_EQ(stop_daemon(), 0) << log();
+  std::vector<PoseLine> poses;
+  std::vector<FrameLine> frames;
+  outputs(poses, frames);
+  ASSERT_GE(poses.size(), 300u);
+  std::map<long long, const FrameLine*> by_seq;
+  for (const auto& f : frames) by_seq[f.seq] = &f;
+  const Model loaded = load_model(dir_ + "model.imp");
+  EstimatorOptions opt;
+  opt.variance = true;
+  Estimator offline(loaded.activities, loaded.classifier, loaded.window.value_or(WindowSettings{}), opt);
+  SensorFeatures features(FeatureRepresentation::kGravity, 4);
+  Eigen::VectorXd x(12);
+  std::set<int> classes;
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    const PoseLine& p = poses[k];
+    ASSERT_EQ(p.seq, static_cast<long long>(k)) << "a pose was lost: the window state would differ";
+    const auto it = by_seq.find(p.seq);
+    ASSERT_NE(it, by_seq.end()) << "no sensor frame for pose " << p.seq;
+    features.compute(it->second->ypr, x);
+    ASSERT_TRUE(offline.update(x));
+    ASSERT_EQ(p.angles.size(), 35u);
+    for (int j = 0; j < 35; ++j)
+      ASSERT_EQ(p.angles[static_cast<std::size_t>(j)], offline.mean()(j))
+          << "seq " << p.seq << " joint " << j;
+    ASSERT_EQ(p.variance, offline.variance()) << "seq " << p.seq;
+    ASSERT_EQ(p.frame_class, offline.frame_class());
+    ASSERT_EQ(p.window_class, offline.window_class());
+    classes.insert(p.frame_class);
+  }
+  EXPECT_GT(poses.back().variance, 0.0);
+  EXPECT_EQ(classes.size(), 2u) << "the stream alternates between both activities";
+  std::cout << "[note] " << poses.size() << " poses compared exactly; frame classes seen: " << classes.size()
+            << (tracks_.from_mocap ? " (tracks from CMU 07_01 mocap)" : " (synthetic tracks)") << "\n";
+}
+
 TEST_F(E2e, GarbageBytesAreCountedAndPosesContinue) {
   write_config();
   start(true);
@@ -345,9 +402,7 @@ TEST_F(E2e, SensorThatStopsDegradesThenSuspendsThenRecovers) {
   streamer_->pause(2, true);
   ASSERT_TRUE(wait_log("site_degraded site=left_shin")) << log();
   ASSERT_TRUE(wait_log("frames_suspended")) << log();
-  const std::size_t during = pose_count();
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  EXPECT_EQ(pose_count(), during) << "no pose from a site missing beyond hold_ms";
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // suspended for a while
   streamer_->pause(2, false);
   ASSERT_TRUE(wait_log("frames_resumed")) << log();
   ASSERT_TRUE(wait_log("site_recovered site=left_shin")) << log();
@@ -359,6 +414,8 @@ TEST_F(E2e, SensorThatStopsDegradesThenSuspendsThenRecovers) {
   bool saw_degraded = false;
   for (const auto& pl : poses) saw_degraded |= (pl.degraded & 0b100) != 0 && (pl.status & 1) != 0;
   EXPECT_TRUE(saw_degraded) << "frames within the hold time are published with the degraded flag";
+  // No frame was estimated from a value held longer than hold_ms (300 ms).
+  for (const auto& fl : frames) ASSERT_LE(fl.ages[2], 300000) << "frame " << fl.seq;
   EXPECT_EQ(poses.back().degraded & 0b100, 0);
   EXPECT_EQ(count_of(log(), "frames_suspended"), 1) << "each transition logged once";
 }
