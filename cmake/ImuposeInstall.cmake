@@ -13,3 +13,8 @@ write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/imuposeConfigVersi
 install(FILES "${CMAKE_CURRENT_BINARY_DIR}/imuposeConfig.cmake"
               "${CMAKE_CURRENT_BINARY_DIR}/imuposeConfigVersion.cmake"
         DESTINATION ${CMAKE_INSTALL_DATADIR}/cmake/imupose)
+
+# The shipped body models (data read by the tools through io::default_body_model_dir(), which
+# falls back to this folder when neither $IMUPOSE_BODY_MODEL_DIR nor the source tree is there).
+install(DIRECTORY models/body/ DESTINATION ${CMAKE_INSTALL_DATADIR}/imupose/body
+        FILES_MATCHING PATTERN "*.yaml" PATTERN "README.md")

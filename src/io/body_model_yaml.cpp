@@ -5,14 +5,22 @@
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <system_error>
 
 #include <opencv2/core.hpp>
 
 #include "imupose/angles.hpp"
 #include "imupose/error.hpp"
 
-#ifndef IMUPOSE_BODY_MODEL_DIR
-#define IMUPOSE_BODY_MODEL_DIR "models/body"
+// Set by src/io/CMakeLists.txt; the fallbacks keep the file compilable on its own.
+#ifndef IMUPOSE_SOURCE_BODY_MODEL_DIR
+#define IMUPOSE_SOURCE_BODY_MODEL_DIR "models/body"
+#endif
+#ifndef IMUPOSE_INSTALLED_BODY_MODEL_DIR
+#define IMUPOSE_INSTALLED_BODY_MODEL_DIR "/usr/local/share/imupose/body"
+#endif
+#ifndef IMUPOSE_BODY_MODEL_DIR_FROM_BINDIR
+#define IMUPOSE_BODY_MODEL_DIR_FROM_BINDIR "../share/imupose/body"
 #endif
 
 namespace imupose::io {
@@ -233,9 +241,27 @@ BodyModel load_body_model(const std::filesystem::path& path) {
   return parse_body_model(ss.str(), path.string());
 }
 
+std::vector<std::filesystem::path> body_model_dir_candidates() {
+  std::vector<std::filesystem::path> dirs;
+  if (const char* env = std::getenv("IMUPOSE_BODY_MODEL_DIR"); env && *env) dirs.emplace_back(env);
+  dirs.emplace_back(IMUPOSE_SOURCE_BODY_MODEL_DIR);
+  dirs.emplace_back(IMUPOSE_INSTALLED_BODY_MODEL_DIR);
+  // Linux: the executable's own path; elsewhere (or in a sandbox without /proc) just skipped.
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec && exe.has_parent_path()) {
+    dirs.push_back((exe.parent_path() / IMUPOSE_BODY_MODEL_DIR_FROM_BINDIR).lexically_normal());
+  }
+  return dirs;
+}
+
 std::filesystem::path default_body_model_dir() {
   if (const char* env = std::getenv("IMUPOSE_BODY_MODEL_DIR"); env && *env) return env;
-  return IMUPOSE_BODY_MODEL_DIR;
+  for (const auto& dir : body_model_dir_candidates()) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(dir, ec)) return dir;
+  }
+  return IMUPOSE_INSTALLED_BODY_MODEL_DIR;
 }
 
 std::optional<BodyModelMatch> detect_body_model(const Skeleton& skeleton, const std::filesystem::path& dir,

@@ -20,8 +20,16 @@ namespace imupose::io {
 /// Parses body-model YAML text; `source` names it in messages. A missing "%YAML" header is added.
 [[nodiscard]] BodyModel parse_body_model(const std::string& yaml_text, const std::string& source = "<yaml>");
 
-/// Where the shipped body models live: $IMUPOSE_BODY_MODEL_DIR if set, else the source tree's
-/// models/body (compiled in).
+/// The folders default_body_model_dir() considers, in order: $IMUPOSE_BODY_MODEL_DIR (only when
+/// set and non-empty), the source tree's models/body (a build tree), the configured install
+/// prefix's <datadir>/imupose/body, and the same relative to the running executable
+/// (<exe dir>/<bindir-to-datadir>/imupose/body), which finds the models of a prefix that was
+/// chosen at install time (`cmake --install --prefix`) or moved afterwards.
+[[nodiscard]] std::vector<std::filesystem::path> body_model_dir_candidates();
+
+/// Where the shipped body models live: $IMUPOSE_BODY_MODEL_DIR when set (as given, even if it
+/// does not exist, so that a wrong value fails naming it), else the first existing folder of
+/// body_model_dir_candidates(); when none exists, the configured install path.
 [[nodiscard]] std::filesystem::path default_body_model_dir();
 
 struct BodyModelMatch {

@@ -2,7 +2,12 @@
 // the file and every bad key; auto-detection by joint names.
 #include "io/body_model_yaml.hpp"
 
+#include <cstdlib>
+#include <filesystem>
+#include <optional>
 #include <string>
+
+#include <unistd.h>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -132,6 +137,66 @@ TEST(BodyModelYaml, DetectsTheModelByJointNames) {
   ASSERT_TRUE(b.has_value());
   EXPECT_EQ(b->model.name, "bandai_namco");
   EXPECT_FALSE(detect_body_model(named_skeleton({"root", "tail"}), kModels).has_value());
+}
+
+// Sets or unsets an environment variable for one test and restores it afterwards.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const char* value) : name_(name) {
+    if (const char* old = std::getenv(name)) old_ = std::string(old);
+    if (value) {
+      ::setenv(name, value, 1);
+    } else {
+      ::unsetenv(name);
+    }
+  }
+  ScopedEnv(const ScopedEnv&) = delete;
+  ScopedEnv& operator=(const ScopedEnv&) = delete;
+  ~ScopedEnv() {
+    if (old_) {
+      ::setenv(name_.c_str(), old_->c_str(), 1);
+    } else {
+      ::unsetenv(name_.c_str());
+    }
+  }
+
+ private:
+  std::string name_;
+  std::optional<std::string> old_;
+};
+
+TEST(BodyModelYaml, DefaultDirOrderIsEnvSourceTreeInstalled) {
+  namespace fs = std::filesystem;
+  const fs::path tmp = fs::temp_directory_path() / ("imupose_body_dir_" + std::to_string(::getpid()));
+  fs::create_directories(tmp);
+  {
+    const ScopedEnv env("IMUPOSE_BODY_MODEL_DIR", tmp.c_str());
+    const auto dirs = body_model_dir_candidates();
+    ASSERT_GE(dirs.size(), 3U);
+    EXPECT_EQ(dirs[0], tmp);
+    EXPECT_EQ(default_body_model_dir(), tmp);
+  }
+  {
+    // An explicit value wins even when it names no folder: a typo must not silently pick others.
+    const ScopedEnv env("IMUPOSE_BODY_MODEL_DIR", (tmp / "missing").c_str());
+    EXPECT_EQ(default_body_model_dir(), tmp / "missing");
+  }
+  {
+    // Unset or empty: the source tree (it exists in this build tree), then the installed path.
+    const ScopedEnv env("IMUPOSE_BODY_MODEL_DIR", "");
+    const auto dirs = body_model_dir_candidates();
+    ASSERT_GE(dirs.size(), 2U);
+    EXPECT_TRUE(fs::equivalent(dirs[0], kModels)) << dirs[0];
+    EXPECT_TRUE(dirs[1].is_absolute()) << dirs[1];
+    EXPECT_EQ(dirs[1].filename(), "body");
+    EXPECT_EQ(dirs[1].parent_path().filename(), "imupose");
+    EXPECT_TRUE(fs::equivalent(default_body_model_dir(), kModels));
+  }
+  {
+    const ScopedEnv env("IMUPOSE_BODY_MODEL_DIR", nullptr);
+    EXPECT_TRUE(fs::equivalent(default_body_model_dir(), kModels));
+  }
+  fs::remove_all(tmp);
 }
 
 }  // namespace
