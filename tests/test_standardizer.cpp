@@ -36,7 +36,7 @@ TEST(Standardizer, RejectsBadInput) {
   x(1, 1) = std::nan("");
   EXPECT_THROW(Standardizer::fit(x), InvalidArgument);
   const Standardizer s = Standardizer::identity(2);
-  EXPECT_THROW(s.apply(Eigen::MatrixXd::Zero(2, 3)), InvalidArgument);
+  EXPECT_THROW((void)s.apply(Eigen::MatrixXd::Zero(2, 3)), InvalidArgument);
   Standardizer bad = s;
   bad.scale(0) = 0.0;
   EXPECT_THROW(bad.validate(), InvalidArgument);
