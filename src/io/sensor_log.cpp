@@ -80,16 +80,24 @@ SensorLogReader::SensorLogReader(std::istream& in, std::string name) : in_(&in),
   read_header();
 }
 
-void SensorLogReader::read_header() {
+bool SensorLogReader::next_line(std::string& t) {
   std::string line;
   while (std::getline(*in_, line)) {
     ++line_;
-    const std::string t = trim(line);
+    t = trim(line);
     if (t.empty()) continue;
     if (t[0] == '#') {
       comments_.push_back(trim(std::string_view(t).substr(1)));
       continue;
     }
+    return true;
+  }
+  return false;
+}
+
+void SensorLogReader::read_header() {
+  std::string t;
+  if (next_line(t)) {
     const auto cells = split(t);
     columns_ = static_cast<int>(cells.size());
     const char* angle_names[3] = {"yaw", "pitch", "roll"};
@@ -134,15 +142,8 @@ void SensorLogReader::read_header() {
 }
 
 bool SensorLogReader::next(SiteSample& sample) {
-  std::string line;
-  while (std::getline(*in_, line)) {
-    ++line_;
-    const std::string t = trim(line);
-    if (t.empty()) continue;
-    if (t[0] == '#') {
-      comments_.push_back(trim(std::string_view(t).substr(1)));
-      continue;
-    }
+  std::string t;
+  if (next_line(t)) {
     const auto cells = split(t);
     const std::string where = name_ + ":" + std::to_string(line_);
     if (static_cast<int>(cells.size()) != columns_)
@@ -199,8 +200,8 @@ bool SensorLogReader::next(SiteSample& sample) {
   return false;
 }
 
-SensorLog parse_sensor_log(std::istream& in, const std::string& name) {
-  SensorLogReader reader(in, name);
+namespace {
+SensorLog read_all(SensorLogReader& reader) {
   SensorLog log;
   SiteSample s;
   while (reader.next(s)) log.samples.push_back(s);
@@ -208,15 +209,16 @@ SensorLog parse_sensor_log(std::istream& in, const std::string& name) {
   log.comments = reader.comments();
   return log;
 }
+}  // namespace
+
+SensorLog parse_sensor_log(std::istream& in, const std::string& name) {
+  SensorLogReader reader(in, name);
+  return read_all(reader);
+}
 
 SensorLog read_sensor_log(const std::string& path) {
   SensorLogReader reader(path);
-  SensorLog log;
-  SiteSample s;
-  while (reader.next(s)) log.samples.push_back(s);
-  log.sites = reader.sites();
-  log.comments = reader.comments();
-  return log;
+  return read_all(reader);
 }
 
 void write_sensor_log(std::ostream& out, const SensorLog& log) {

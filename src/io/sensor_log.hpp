@@ -61,6 +61,7 @@ class SensorLogReader {
 
  private:
   void read_header();
+  bool next_line(std::string& trimmed);  ///< next non-blank, non-comment line (comments collected)
   std::unique_ptr<std::ifstream> file_;
   std::istream* in_ = nullptr;
   std::string name_;
