@@ -138,6 +138,13 @@ CgResult minimize_cg(Objective&& objective, const Eigen::Ref<const Eigen::Vector
     double x4 = 0, f4 = f0, d4 = d0;
     df3 = df0;
     bool have_x4 = false;
+    auto keep_if_best = [&](double f) {  // minimize.m keeps the best point of a failed line search
+      if (f < best_f) {
+        best_x = trial;
+        best_f = f;
+        best_df = df3;
+      }
+    };
     auto eval_at = [&](double t) {
       trial = x + t * s;
       const double f = objective(trial, df3);
@@ -167,11 +174,7 @@ CgResult minimize_cg(Objective&& objective, const Eigen::Ref<const Eigen::Vector
         d3 = std::numeric_limits<double>::infinity();
         break;
       }
-      if (f3 < best_f) {
-        best_x = trial;
-        best_f = f3;
-        best_df = df3;
-      }
+      keep_if_best(f3);
       d3 = df3.dot(s);
       if (d3 > kSig * d0 || f3 > f0 + x3 * kRho * d0 || budget == 0) break;
       x1 = x2;
@@ -229,11 +232,7 @@ CgResult minimize_cg(Objective&& objective, const Eigen::Ref<const Eigen::Vector
         d3 = std::numeric_limits<double>::infinity();
         continue;
       }
-      if (f3 < best_f) {
-        best_x = trial;
-        best_f = f3;
-        best_df = df3;
-      }
+      keep_if_best(f3);
       d3 = df3.dot(s);
     }
 
