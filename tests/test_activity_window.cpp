@@ -88,7 +88,7 @@ TEST(ActivityWindow, TimeWindowHoldsFramesOfTheLastSpan) {
   // A rate above max_rate_hz fills the ring: the oldest frames are dropped and counted.
   s.max_rate_hz = 50;
   ActivityWindow fast(2, s);
-  for (int i = 0; i < 100; ++i) fast.update(0, i * 5000);  // 200 Hz
+  for (int i = 0; i < 100; ++i) fast.update(0, std::int64_t{5000} * i);  // 200 Hz
   EXPECT_EQ(fast.frames_in_window(), fast.capacity());
   EXPECT_GT(fast.overflowed(), 0U);
   // Backwards timestamps: no time passes, nothing expires early.
@@ -138,7 +138,7 @@ TEST(ActivityWindow, UpdatesAreAllocationFree) {
   {
     test::AllocationScope scope;
     for (int i = 0; i < 500; ++i) {
-      win.update_probabilities(p, i * 5000);
+      win.update_probabilities(p, std::int64_t{5000} * i);
       plain.update(i % 4);
     }
     allocations = scope.allocations();
@@ -199,7 +199,7 @@ TEST(WindowSettingsCodec, RoundTripAndCorruption) {
     EXPECT_THROW(
         decode(std::vector<std::uint8_t>(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(n))),
         FormatError);
-  auto expect = [](std::vector<std::uint8_t> b, const std::string& what) {
+  auto expect = [](const std::vector<std::uint8_t>& b, const std::string& what) {
     try {
       decode(b);
       ADD_FAILURE() << what;

@@ -113,7 +113,7 @@ std::vector<std::pair<std::string, Bytes>> corrupt_svm_files(const Bytes& good) 
   edit("svm_reserved_nonzero", [&](Bytes& b) { b[svm.offset + 14] = 1; });
   edit("svm_gamma_zero", [&](Bytes& b) { put_f64(b, svm.offset + 16, 0.0); });
   edit("svm_gamma_nan", [&](Bytes& b) { put_f64(b, svm.offset + 16, std::nan("")); });
-  edit("svm_nan_coefficient", [&](Bytes& b) { put_f64(b, svm.offset + svm.size - 8 * 12, std::nan("")); });
+  edit("svm_nan_coefficient", [&](Bytes& b) { put_f64(b, svm.offset + svm.size - 8U * 12U, std::nan("")); });
   edit("svm_unknown_class_name", [&](Bytes& b) {
     // first name "jump" -> "jumq": not an activity of the model (consistency check after loading)
     b[svm.offset + 32 + 4 + 3] = 'q';

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "svm_test_support.hpp"
 
@@ -179,7 +180,7 @@ TEST(SmoSolver, RejectsBadInput) {
   nan_x(2, 1) = std::nan("");
   EXPECT_THROW(solve_csvc(nan_x, y), InvalidArgument);
   Eigen::MatrixXd inf_x = x;
-  inf_x(0, 0) = INFINITY;
+  inf_x(0, 0) = std::numeric_limits<double>::infinity();
   EXPECT_THROW(solve_csvc(inf_x, y), InvalidArgument);
   SmoOptions opt;
   opt.c = 0;

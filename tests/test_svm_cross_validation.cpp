@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <set>
 
 #include "svm_test_support.hpp"
@@ -17,6 +18,7 @@ using ::testing::HasSubstr;
 
 std::vector<std::string> names(int n) {
   std::vector<std::string> v;
+  v.reserve(static_cast<std::size_t>(n));
   for (int k = 0; k < n; ++k) v.push_back("act" + std::to_string(k));
   return v;
 }
@@ -213,7 +215,7 @@ TEST(TrainSvm, BadInputsAreInvalidArguments) {
   nan_x(4, 1) = std::nan("");
   expect_invalid([&] { train_svm(nan_x, data.label, names(3), o); }, "feature 1 of row 4 is not finite");
   Eigen::MatrixXd inf_x = data.x;
-  inf_x(2, 0) = -INFINITY;
+  inf_x(2, 0) = -std::numeric_limits<double>::infinity();
   expect_invalid([&] { train_svm(inf_x, data.label, names(3), o); }, "row 2 is not finite");
   Eigen::VectorXi bad = data.label;
   bad(3) = 7;

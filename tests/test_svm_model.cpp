@@ -19,6 +19,7 @@ using test::one_vs_all;
 
 std::vector<std::string> names(int n) {
   std::vector<std::string> v;
+  v.reserve(static_cast<std::size_t>(n));
   for (int k = 0; k < n; ++k) v.push_back("class" + std::to_string(k));
   return v;
 }
@@ -308,10 +309,10 @@ TEST(SvmModelCodec, CorruptFieldsAreRejectedWithOffsets) {
   for (const auto& s : m.class_names) names_bytes += 4 + s.size();
   const std::size_t mean_at = 32 + names_bytes;
   b = good;
-  put_f64(b, mean_at + 8 * 3 + 8, 0.0);
+  put_f64(b, mean_at + 8U * 3U + 8U, 0.0);
   expect_format_error(b, "feature scale is not positive");
   b = good;
-  put_f64(b, mean_at + 8 * 6 + 8 * 5, std::nan(""));
+  put_f64(b, mean_at + 8U * 6U + 8U * 5U, std::nan(""));
   try {
     decode(b);
     ADD_FAILURE() << "NaN support vector accepted";

@@ -76,7 +76,8 @@ namespace detail {
 /// libsvm's Solver specialised to C-SVC with an RBF kernel on dense features.
 class SmoSolver {
  public:
-  SmoSolver(Eigen::Ref<const Eigen::MatrixXd> x, Eigen::Ref<const Eigen::VectorXi> y, const SmoOptions& opt)
+  SmoSolver(const Eigen::Ref<const Eigen::MatrixXd>& x, const Eigen::Ref<const Eigen::VectorXi>& y,
+            const SmoOptions& opt)
       : l_(static_cast<std::size_t>(x.rows())),
         opt_(opt),
         x_(x),
@@ -456,8 +457,8 @@ class SmoSolver {
 /// Trains one binary C-SVC. `x`: one sample per row (already standardised); `y`: +1 / -1 per row.
 /// Throws InvalidArgument on empty input, size mismatch, NaN/Inf, labels other than +-1, a missing
 /// class, or non-positive C, gamma, epsilon, weights.
-inline SmoResult solve_csvc(Eigen::Ref<const Eigen::MatrixXd> x, Eigen::Ref<const Eigen::VectorXi> y,
-                            const SmoOptions& options = {}) {
+inline SmoResult solve_csvc(const Eigen::Ref<const Eigen::MatrixXd>& x,
+                            const Eigen::Ref<const Eigen::VectorXi>& y, const SmoOptions& options = {}) {
   if (x.rows() == 0 || x.cols() == 0)
     throw InvalidArgument("solve_csvc: empty training set (" + std::to_string(x.rows()) + "x" +
                           std::to_string(x.cols()) + ")");

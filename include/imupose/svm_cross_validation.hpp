@@ -42,6 +42,7 @@ inline std::vector<double> log_grid(double lo, double hi, int points) {
   if (!(lo > 0 && hi >= lo && points >= 1 && std::isfinite(hi)))
     throw InvalidArgument("log_grid: need 0 < lo <= hi and points >= 1");
   std::vector<double> v;
+  v.reserve(static_cast<std::size_t>(points));
   for (int i = 0; i < points; ++i)
     v.push_back(points == 1
                     ? lo

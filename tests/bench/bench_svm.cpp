@@ -59,8 +59,8 @@ void generate(BenchData& d) {
   for (int c = 0; c < k; ++c)
     for (int j = 0; j < dim; ++j) centres(c, j) = 1.5 * n01(rng);
   auto make = [&](Eigen::MatrixXd& x, Eigen::VectorXi& lab, int per) {
-    x.resize(k * per, dim);
-    lab.resize(k * per);
+    x.resize(Eigen::Index{k} * per, dim);
+    lab.resize(Eigen::Index{k} * per);
     for (int c = 0; c < k; ++c)
       for (int i = 0; i < per; ++i) {
         for (int j = 0; j < dim; ++j) x(c * per + i, j) = centres(c, j) + n01(rng);
@@ -73,7 +73,7 @@ void generate(BenchData& d) {
 }
 
 const BenchData& data() {
-  static const BenchData d = [] {
+  static const BenchData cached = [] {
     BenchData b;
     const char* path = std::getenv("IMUPOSE_SVM_BENCH_DATA");
     if (path == nullptr || !read_file(path, b)) generate(b);
@@ -82,11 +82,12 @@ const BenchData& data() {
     b.test_x = s.apply(b.test_x);
     return b;
   }();
-  return d;
+  return cached;
 }
 
 std::vector<std::string> class_names(int n) {
   std::vector<std::string> v;
+  v.reserve(static_cast<std::size_t>(n));
   for (int k = 0; k < n; ++k) v.push_back("c" + std::to_string(k));
   return v;
 }
@@ -183,6 +184,7 @@ void BM_EstimatorUpdate(benchmark::State& state) {
   if (two) svm.bias(1) = 100.0;  // ... or classes 0 and 1 share the decision by the SV terms
   imupose::Estimator est(gps, svm, imupose::WindowSettings{});
   std::vector<Eigen::VectorXd> frames;
+  frames.reserve(64);
   for (int i = 0; i < 64; ++i) frames.push_back(Eigen::VectorXd::NullaryExpr(dim, [&] { return n01(rng); }));
   std::vector<double> us;
   us.reserve(1 << 20);
