@@ -268,7 +268,7 @@ inline Motion read_bvh(std::string_view text, const std::string& source, const B
   std::vector<char> is_rot(static_cast<std::size_t>(nc), 0);
   for (const Joint& j : skel.joints()) {
     for (int c = 0; c < j.num_channels(); ++c) {
-      is_rot[static_cast<std::size_t>(j.first_channel + c)] =
+      is_rot[static_cast<std::size_t>(j.first_channel) + static_cast<std::size_t>(c)] =
           is_rotation(j.channels[static_cast<std::size_t>(c)]);
     }
   }
@@ -388,7 +388,8 @@ inline std::string write_bvh(const Motion& m, int digits) {
   for (const Joint& j : m.skeleton.joints()) {
     for (int c = 0; c < j.num_channels(); ++c) {
       if (is_rotation(j.channels[static_cast<std::size_t>(c)])) {
-        factor[static_cast<std::size_t>(j.first_channel + c)] = 1.0 / detail::kBvhDegToRad;
+        factor[static_cast<std::size_t>(j.first_channel) + static_cast<std::size_t>(c)] =
+            1.0 / detail::kBvhDegToRad;
       }
     }
   }
