@@ -1,4 +1,6 @@
-# Google Benchmark programs: bench_<area>.cpp, header library only unless listed in BENCH_SUPPORT_LIBS.
+# Google Benchmark programs: bench_<area>.cpp, header library only unless the file names support
+# libraries in a comment line "// bench-libs: a b". A benchmark whose libraries are not built here
+# (IMUPOSE_BUILD_APPS=OFF) is skipped with a status message.
 if(NOT IMUPOSE_BUILD_BENCHMARKS)
   return()
 endif()
@@ -6,14 +8,23 @@ find_package(benchmark REQUIRED)
 file(GLOB benches CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp")
 foreach(src IN LISTS benches)
   get_filename_component(name "${src}" NAME_WE)
-  add_executable(${name} "${src}")
-  target_link_libraries(${name} PRIVATE imupose::imupose benchmark::benchmark)
-  # A benchmark may need support libraries: list them in a comment line "// bench-libs: a b".
+  set(libs "")
   file(STRINGS "${src}" libs_line REGEX "^// bench-libs:")
   if(libs_line)
     string(REPLACE "// bench-libs:" "" libs "${libs_line}")
     separate_arguments(libs)
-    target_link_libraries(${name} PRIVATE ${libs})
   endif()
+  set(missing "")
+  foreach(lib IN LISTS libs)
+    if(lib MATCHES "^imupose" AND NOT TARGET ${lib})  # project libraries only; others are system libs
+      list(APPEND missing ${lib})
+    endif()
+  endforeach()
+  if(missing)
+    message(STATUS "imupose: skipping ${name}: needs ${missing}")
+    continue()
+  endif()
+  add_executable(${name} "${src}")
+  target_link_libraries(${name} PRIVATE imupose::imupose benchmark::benchmark ${libs})
   imupose_set_warnings(${name})
 endforeach()
