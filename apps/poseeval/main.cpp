@@ -7,6 +7,8 @@
 #include <imupose/sensor_noise.hpp>
 #include <imupose/virtual_sensor.hpp>
 
+#include <sys/resource.h>
+
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -137,6 +139,11 @@ int main(int argc, char** argv) {
                      {"data_root", data_root}};
     result["timing"]["wall_seconds_including_loading"] =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    // CPU time of the process (all threads): on a shared machine the wall time depends on the load.
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    result["timing"]["cpu_seconds"] = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+                                      1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
     const auto files = imupose::eval::write_study_report(result, out_dir);
     for (const auto& f : files) log("wrote " + f);
     return 0;

@@ -446,7 +446,10 @@ std::string study_markdown(const json& s) {
      << "activity ≤ " << o.value("max_train_frames", 0) << " (even subsample; Section 3.5 shows a plateau), "
      << "SVM frames per activity ≤ " << o.value("svm_frames_per_activity", 0) << ", kernel "
      << o.value("kernel", std::string("?")) << ", window " << o.value("window", 0) << " frames, threads "
-     << o.value("threads", 0) << ". Whole study: " << rp::fmt(d(s, "/timing/total_seconds"), 0) << " s.\n\n"
+     << o.value("threads", 0) << ". Whole study: " << rp::fmt(d(s, "/timing/total_seconds"), 0)
+     << " s wall (study only), " << rp::fmt(d(s, "/timing/wall_seconds_including_loading"), 0)
+     << " s including data loading, " << rp::fmt(d(s, "/timing/cpu_seconds"), 0)
+     << " s CPU time over all threads (the machine is shared: wall time depends on its load).\n\n"
      << "The paper's activities (clapping, golfing, hopping, scratching head, walking, waving) were not "
      << "available; the benchmark uses Bandai Namco's 8 contents with each style as one actor (see "
      << "the data README). The reference numbers are those of a reference implementation of the paper's "

@@ -1,0 +1,6 @@
+if(TARGET imupose_eval_data)
+  add_executable(posedemo-model main.cpp)
+  target_link_libraries(posedemo-model PRIVATE imupose_eval_data imupose_io CLI11::CLI11)
+  target_compile_definitions(posedemo-model PRIVATE IMUPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  imupose_set_warnings(posedemo-model)
+endif()
