@@ -3,5 +3,6 @@
 #include "server/model_loader.hpp"
 
 int main(int argc, char** argv) {
-  return imupose::server::poseserver_main(argc, argv, imupose::server::load_model_estimator);
+  return imupose::server::poseserver_main(
+      argc, argv, [](const std::string& path) { return imupose::server::load_model_estimator(path); });
 }

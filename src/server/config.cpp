@@ -269,7 +269,8 @@ ServerConfig parse_server_config(const std::string& yaml, const std::string& pat
   const cv::FileNode out = root["output"];
   if (!out.isNone()) {
     if (!out.isMap()) fail(path, "output", "found " + node_kind(out) + ", expected a map");
-    r.check_keys(out, "output", {"trigger", "rate_hz", "master_site"});
+    r.check_keys(out, "output", {"trigger", "rate_hz", "master_site", "variance"});
+    c.output.variance = r.boolean(out, "variance", "output.variance", true);
     const std::string trig = r.string(out, "trigger", "output.trigger", "rate");
     if (trig == "rate") {
       c.output.trigger = TriggerMode::kRate;

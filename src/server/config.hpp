@@ -37,6 +37,7 @@ struct OutputConfig {
   TriggerMode trigger = TriggerMode::kRate;
   double rate_hz = 100.0;
   std::string master_site;  ///< kMaster: the site whose samples trigger frames
+  bool variance = true;     ///< compute the predictive variance per frame (pose_t.variance)
 };
 
 struct LcmConfig {

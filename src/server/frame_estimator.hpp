@@ -45,6 +45,9 @@ class FrameEstimator {
   [[nodiscard]] virtual const ModelInfo& info() const noexcept = 0;
   /// Restarts the activity window (e.g. after a long input gap).
   virtual void reset() noexcept = 0;
+  /// Whether update() computes the predictive variance (config output.variance). Called at start-up and
+  /// reload, never per frame (it may rebuild buffers). Estimators without a variance ignore it.
+  virtual void set_compute_variance(bool /*on*/) {}
   /// x: info().input_dim features. Returns false if the estimate failed (then `out` is unspecified).
   virtual bool update(const Eigen::Ref<const Eigen::VectorXd>& x, PoseOutput& out) noexcept = 0;
 

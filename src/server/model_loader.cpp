@@ -50,7 +50,7 @@ std::vector<std::uint8_t> read_bytes(const std::string& path) {
 
 }  // namespace
 
-std::unique_ptr<FrameEstimator> load_model_estimator(const std::string& path) {
+std::unique_ptr<FrameEstimator> load_model_estimator(const std::string& path, bool variance) {
   const std::vector<std::uint8_t> bytes = read_bytes(path);
   Model model = model_from_bytes(bytes, path);  // FormatError naming section/offset
   const ModelMetadata& md = model.metadata;
@@ -106,7 +106,7 @@ std::unique_ptr<FrameEstimator> load_model_estimator(const std::string& path) {
   }
   info.variance_dim = 1;
   EstimatorOptions opt;
-  opt.variance = true;  // pose_t carries the blended predictive variance (Eq. 4 per active GP)
+  opt.variance = variance;  // pose_t carries the blended predictive variance (Eq. 4 per active GP)
   try {
     return std::make_unique<ModelEstimator>(std::move(model), std::move(info), opt);
   } catch (const InvalidArgument& e) {

@@ -8,6 +8,11 @@ namespace imupose::server {
 
 /// Loads `path` and returns the estimator; throws FormatError naming the file when it is missing,
 /// corrupt, or not usable by the daemon.
-std::unique_ptr<FrameEstimator> load_model_estimator(const std::string& path);
+/// `variance`: compute the blended predictive variance per frame (pose_t.variance; O(M^2) per active GP
+/// against O(M d + M D) for the mean). The daemon's default is on.
+std::unique_ptr<FrameEstimator> load_model_estimator(const std::string& path, bool variance);
+inline std::unique_ptr<FrameEstimator> load_model_estimator(const std::string& path) {
+  return load_model_estimator(path, true);
+}
 
 }  // namespace imupose::server

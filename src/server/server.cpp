@@ -86,6 +86,7 @@ struct SourceSlot {
   std::int64_t backoff = 0;
   bool failing_logged = false;  // the current outage has been logged
   bool ever_open = false;
+  bool closed_logged = false;  // final counters logged (shutdown/reload)
   std::uint64_t packets_at_status = 0;
   double rate_hz = 0.0;
 };
@@ -132,8 +133,9 @@ struct Runtime {
     out = est->make_output();
     pose.num_joints = static_cast<std::int32_t>(m.joint_names.size());
     pose.joint_angles.assign(m.joint_names.size(), 0.0);
-    pose.num_variance = static_cast<std::int32_t>(out.variance.size());
-    pose.variance.assign(static_cast<std::size_t>(out.variance.size()), 0.0);
+    // Not computed (output.variance: false): an empty array, so nobody mistakes 0 for a variance.
+    pose.num_variance = cfg.output.variance ? static_cast<std::int32_t>(out.variance.size()) : 0;
+    pose.variance.assign(static_cast<std::size_t>(pose.num_variance), 0.0);
     pose.num_activities = static_cast<std::int32_t>(m.activity_names.size());
     pose.activity_weights.assign(m.activity_names.size(), 0.0);
     sframe.num_sites = static_cast<std::int32_t>(n);
@@ -203,6 +205,7 @@ struct Server::Impl {
     std::unique_ptr<FrameEstimator> est = opt.loader(cfg.model_path);
     if (!est) throw FormatError(cfg.model_path + ": the model could not be loaded");
     check_model_against_config(est->info(), cfg);
+    est->set_compute_variance(cfg.output.variance);
     auto r = std::make_unique<Runtime>(std::move(cfg), std::move(est));
     for (const auto& s : r->cfg.sensors) {
       SourceSlot slot;
@@ -279,6 +282,8 @@ struct Server::Impl {
 
   void close_all(Runtime& r, const char* why) {
     for (auto& s : r.slots) {
+      if (s.source->state() == SourceState::kClosed && s.closed_logged) continue;
+      s.closed_logged = true;
       const SourceCounters c = s.source->counters();
       log->info(
           "sensor_close sensor={} reason={} bytes={} packets={} corrupt={} skipped_bytes={} read_errors={} "

@@ -1,0 +1,22 @@
+%YAML:1.0
+---
+# poseserver with four BNO08x sensors in UART-RVC mode (115200 8N1, 100 Hz) on USB-serial adapters,
+# selected by the adapters' USB serial numbers (stable across replugs; `poseserver --list-serial-ports`
+# prints them). Reference of every key: docs/poseserver.md.
+model: /usr/share/imupose/models/demo.imp
+sites: [left_wrist, right_wrist, left_shin, right_shin]
+sensors:
+  - { type: rvc_serial, site: left_wrist,  usb_serial: "A10K1ABC" }
+  - { type: rvc_serial, site: right_wrist, usb_serial: "A10K1ABD" }
+  - { type: rvc_serial, site: left_shin,   usb_serial: "A10K1ABE" }
+  # Without libserialport (or for a pty/FIFO): plain termios on any path.
+  - { type: rvc_tty,    site: right_shin,  path: /dev/imupose/right_shin, baud: 115200 }
+output: { trigger: rate, rate_hz: 100, variance: 1 }
+lcm: { url: "udpm://239.255.76.67:7667?ttl=1" }
+timeouts: { degraded_ms: 50, hold_ms: 500, reconnect_min_ms: 100, reconnect_max_ms: 5000 }
+calibration:
+  on_start: 0
+  duration_s: 3
+  file: /var/lib/imupose/calibration.yaml
+  # What each sensor reads in the reference pose (degrees; yaw ignored), e.g. arms hanging, standing.
+  reference: { left_wrist: [0, 90, 0], right_wrist: [0, 90, 0], left_shin: [0, 90, 0], right_shin: [0, 90, 0] }
