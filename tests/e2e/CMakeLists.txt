@@ -15,3 +15,8 @@ add_dependencies(test_e2e_poseserver poseserver_fake poseserver posesub)
 add_test(NAME e2e_poseserver
          COMMAND "${PROJECT_SOURCE_DIR}/scripts/netns-run" "$<TARGET_FILE:test_e2e_poseserver>")
 set_tests_properties(e2e_poseserver PROPERTIES LABELS "e2e" ENVIRONMENT "IMUPOSE_DATA_ROOT=${IMUPOSE_DATA_ROOT}" TIMEOUT 300)
+
+# A synthetic model file writer for soak tests (scripts/soak-test) and demos without a trained model.
+add_executable(imupose_make_test_model make_test_model.cpp)
+target_link_libraries(imupose_make_test_model PRIVATE imupose::imupose CLI11::CLI11)
+imupose_set_warnings(imupose_make_test_model)
