@@ -13,7 +13,8 @@
 
 namespace imupose::server {
 
-int poseserver_main(int argc, char** argv, const EstimatorLoader& loader) {
+int poseserver_main(int argc, char** argv, const EstimatorLoader& loader,
+                    const std::function<std::string()>& list_devices) {
   // Before anything can start a thread: the signals go to the loop's signalfd only.
   block_server_signals();
   CLI::App app{
@@ -24,12 +25,15 @@ int poseserver_main(int argc, char** argv, const EstimatorLoader& loader) {
   std::string config;
   bool check = false;
   bool list_ports = false;
+  bool list_devs = false;
   std::string lcm_url;
   app.add_option("-c,--config", config, "YAML config file (see docs/poseserver.md)");
   app.add_flag("--check-config", check,
                "validate the config and the model without opening devices, then exit");
   app.add_flag("--list-serial-ports", list_ports,
                "print the serial ports libserialport sees (name, USB serial) and exit");
+  app.add_flag("--list-devices", list_devs,
+               "print the HID devices hidapi enumerates, with config selectors, and exit");
   app.add_option("--lcm-url", lcm_url, "override lcm.url from the config");
   try {
     app.parse(argc, argv);
@@ -44,6 +48,14 @@ int poseserver_main(int argc, char** argv, const EstimatorLoader& loader) {
         std::printf("\tusb_serial=%s\tvid=%04x\tpid=%04x", p.usb_serial.c_str(), p.usb_vid, p.usb_pid);
       std::printf("\n");
     }
+    return 0;
+  }
+  if (list_devs) {
+    if (!list_devices) {
+      std::cerr << "poseserver: this build has no HID input\n";
+      return 2;
+    }
+    std::cout << list_devices();
     return 0;
   }
   if (config.empty()) {

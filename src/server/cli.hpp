@@ -4,10 +4,16 @@
 // start-up that is not a config error).
 #pragma once
 
+#include <functional>
+#include <string>
+
 #include "server/frame_estimator.hpp"
 
 namespace imupose::server {
 
-int poseserver_main(int argc, char** argv, const EstimatorLoader& loader);
+/// `list_devices`: what `--list-devices` prints (e.g. hidapi's enumeration, from the HID module, which
+/// the server library does not depend on); empty: the option reports that this build has none.
+int poseserver_main(int argc, char** argv, const EstimatorLoader& loader,
+                    const std::function<std::string()>& list_devices = {});
 
 }  // namespace imupose::server
