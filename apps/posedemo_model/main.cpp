@@ -30,7 +30,6 @@ int main(int argc, char** argv) {
   imupose::eval::PersonTrainOptions o;
   o.activities = {"walk", "run", "dribble"};
   o.max_frames_per_activity = 300;
-  o.svm_frames_per_activity = 300;
   std::uint64_t log_seed = 7;
   app.add_option("--manifest", manifest, "CMU manifest");
   app.add_option("--data-root", data_root, "root of the recordings (default: the manifest's)");
@@ -98,7 +97,8 @@ int main(int argc, char** argv) {
   } catch (const imupose::InvalidArgument& e) {
     std::cerr << "posedemo-model: " << e.what() << "\n";
     return 2;
-  } catch (const imupose::FormatError& e) {
+  } catch (const imupose::Error& e) {
+    // FormatError, missing/unreadable files and other input problems: bad input, not a bug.
     std::cerr << "posedemo-model: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {

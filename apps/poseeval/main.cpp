@@ -150,7 +150,8 @@ int main(int argc, char** argv) {
   } catch (const imupose::InvalidArgument& e) {
     std::cerr << "poseeval: " << e.what() << "\n";
     return 2;
-  } catch (const imupose::FormatError& e) {
+  } catch (const imupose::Error& e) {
+    // FormatError, missing/unreadable files and other input problems: bad input, not a bug.
     std::cerr << "poseeval: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {

@@ -10,6 +10,6 @@ imupose_set_warnings(imupose_eval)
 if(EXISTS "${PROJECT_SOURCE_DIR}/src/io/training_data.cpp" AND EXISTS "${PROJECT_SOURCE_DIR}/src/io/body_model_yaml.hpp"
    AND EXISTS "${PROJECT_SOURCE_DIR}/src/io/CMakeLists.txt")
   add_library(imupose_eval_data STATIC data_loader.cpp person_trainer.cpp)
-  target_link_libraries(imupose_eval_data PUBLIC imupose_eval imupose_io)
+  target_link_libraries(imupose_eval_data PUBLIC imupose_eval imupose_io imupose_train)
   imupose_set_warnings(imupose_eval_data)
 endif()

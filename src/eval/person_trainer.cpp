@@ -1,6 +1,5 @@
 #include "eval/person_trainer.hpp"
 
-#include <imupose/detail/parallel_for.hpp>
 #include <imupose/error.hpp>
 #include <imupose/gp_regression.hpp>
 #include <imupose/virtual_sensor.hpp>
@@ -10,10 +9,8 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
-#include <mutex>
 #include <sstream>
 
-#include "eval/eval_data.hpp"
 #include "io/manifest.hpp"
 #include "io/training_data.hpp"
 
@@ -27,29 +24,6 @@ double since(Clock::time_point t) {
 
 bool contains(const std::vector<std::string>& v, const std::string& s) {
   return std::find(v.begin(), v.end(), s) != v.end();
-}
-
-// Rows of the sequences of one activity, stacked, then at most `cap` evenly spaced rows kept.
-void stack_rows(const io::TrainingSet& set, const std::vector<int>& seqs, int cap, Eigen::MatrixXd& x,
-                Eigen::MatrixXd& y, std::vector<std::string>* groups) {
-  Eigen::Index total = 0;
-  for (int s : seqs) total += set.sequences[static_cast<std::size_t>(s)].x.rows();
-  const auto keep = even_subsample(total, cap);
-  const auto& first = set.sequences[static_cast<std::size_t>(seqs.front())];
-  x.resize(static_cast<Eigen::Index>(keep.size()), first.x.cols());
-  y.resize(static_cast<Eigen::Index>(keep.size()), first.y.cols());
-  std::size_t si = 0;
-  Eigen::Index base = 0;
-  for (std::size_t k = 0; k < keep.size(); ++k) {
-    while (keep[k] >= base + set.sequences[static_cast<std::size_t>(seqs[si])].x.rows()) {
-      base += set.sequences[static_cast<std::size_t>(seqs[si])].x.rows();
-      ++si;
-    }
-    const auto& s = set.sequences[static_cast<std::size_t>(seqs[si])];
-    x.row(static_cast<Eigen::Index>(k)) = s.x.row(keep[k] - base);
-    y.row(static_cast<Eigen::Index>(k)) = s.y.row(keep[k] - base);
-    if (groups != nullptr) groups->push_back(s.actor + "/" + s.sequence);
-  }
 }
 
 std::string fmt3(double v) {
@@ -118,62 +92,55 @@ PersonTrainResult train_person_model(const std::string& manifest_path, const Per
     if (seqs[a].empty())
       throw InvalidArgument("no take of activity '" + acts[a] + "' for actor '" + o.actor + "'");
 
-  // GP per activity, in parallel over activities (each fit is single-threaded).
-  result.activities.resize(acts.size());
-  result.model.activities.resize(acts.size());
-  GpFitOptions gopt;
-  gopt.kernel = o.ard ? KernelKind::kArd : KernelKind::kIsotropic;
-  std::mutex m;
-  int done = 0;
-  report("gp", "", 0, static_cast<int>(acts.size()));
-  detail::parallel_for(acts.size(), o.threads, [&](std::size_t a) {
-    Eigen::MatrixXd x, y;
-    stack_rows(set, seqs[a], o.max_frames_per_activity, x, y, nullptr);
-    if (x.rows() < 2) throw InvalidArgument("activity '" + acts[a] + "' has fewer than 2 frames");
-    GpFitResult fit = fit_gp(acts[a], x, y, gopt);
-    ActivityTrainSummary& s = result.activities[a];
-    s.activity = acts[a];
-    s.takes = static_cast<int>(seqs[a].size());
-    for (int q : seqs[a]) s.frames_available += set.sequences[static_cast<std::size_t>(q)].x.rows();
-    s.frames_used = x.rows();
-    s.fit = fit.report;
-    result.model.activities[a] = std::move(fit.model);
-    std::lock_guard<std::mutex> lock(m);
-    report("gp", acts[a], ++done, static_cast<int>(acts.size()));
-  });
-
-  // SVM on all of the person's frames (capped per activity), grouped CV folds by take.
-  if (acts.size() >= 2) {
-    std::vector<Eigen::MatrixXd> xs(acts.size()), ys(acts.size());
-    std::vector<std::string> groups;
-    Eigen::Index total = 0;
-    for (std::size_t a = 0; a < acts.size(); ++a) {
-      stack_rows(set, seqs[a], o.svm_frames_per_activity, xs[a], ys[a], &groups);
-      total += xs[a].rows();
-    }
-    Eigen::MatrixXd sx(total, xs[0].cols());
-    Eigen::VectorXi sl(total);
-    Eigen::Index row = 0;
-    for (std::size_t a = 0; a < acts.size(); ++a) {
-      sx.middleRows(row, xs[a].rows()) = xs[a];
-      sl.segment(row, xs[a].rows()).setConstant(static_cast<int>(a));
-      row += xs[a].rows();
-    }
-    SvmTrainOptions svo;
-    svo.c_grid = o.svm_c_grid;
-    svo.gamma_grid = o.svm_gamma_grid;
-    svo.folds = o.svm_folds;
-    svo.threads = o.threads;
-    svo.probability = o.probability || o.window.mode == WindowMode::kHmm;
-    svo.progress = [&](const CvProgress& p) {
-      report("svm", "best CV accuracy " + fmt3(p.best_accuracy), static_cast<int>(p.done),
-             static_cast<int>(p.total));
-    };
-    SvmTrainResult svm = train_svm(sx, sl, acts, svo, groups);
-    result.model.classifier = std::move(svm.model);
-    result.svm = std::move(svm.report);
-    result.model.window = o.window;
+  train::TrainingFrames frames;
+  Eigen::Index total = 0;
+  for (const auto& q : set.sequences)
+    if (contains(acts, q.activity)) total += q.x.rows();
+  frames.x.resize(total, static_cast<Eigen::Index>(set.feature_names.size()));
+  frames.y.resize(total, static_cast<Eigen::Index>(set.target_names.size()));
+  Eigen::Index row = 0;
+  for (const auto& q : set.sequences) {
+    if (!contains(acts, q.activity)) continue;
+    frames.x.middleRows(row, q.x.rows()) = q.x;
+    frames.y.middleRows(row, q.y.rows()) = q.y;
+    frames.activity.insert(frames.activity.end(), static_cast<std::size_t>(q.x.rows()), q.activity);
+    frames.sequence.insert(frames.sequence.end(), static_cast<std::size_t>(q.x.rows()),
+                           q.actor + "/" + q.sequence);
+    row += q.x.rows();
+    ++result.takes;
   }
+  // train_model orders activities by first appearance: put the requested order first.
+  {
+    std::vector<Eigen::Index> order;
+    for (const auto& a : acts)
+      for (Eigen::Index r = 0; r < total; ++r)
+        if (frames.activity[static_cast<std::size_t>(r)] == a) order.push_back(r);
+    train::TrainingFrames sorted;
+    sorted.x.resize(total, frames.x.cols());
+    sorted.y.resize(total, frames.y.cols());
+    for (std::size_t i = 0; i < order.size(); ++i) {
+      sorted.x.row(static_cast<Eigen::Index>(i)) = frames.x.row(order[i]);
+      sorted.y.row(static_cast<Eigen::Index>(i)) = frames.y.row(order[i]);
+      sorted.activity.push_back(frames.activity[static_cast<std::size_t>(order[i])]);
+      sorted.sequence.push_back(frames.sequence[static_cast<std::size_t>(order[i])]);
+    }
+    frames = std::move(sorted);
+  }
+  train::TrainOptions to;
+  to.gp.kernel = o.ard ? KernelKind::kArd : KernelKind::kIsotropic;
+  to.svm.c_grid = o.svm_c_grid;
+  to.svm.gamma_grid = o.svm_gamma_grid;
+  to.svm.folds = o.svm_folds;
+  to.svm.threads = o.threads;
+  to.svm.probability = o.probability || o.window.mode == WindowMode::kHmm;
+  to.max_frames_per_activity = o.max_frames_per_activity;
+  to.threads = o.threads;
+  ModelMetadata md0;
+  train::TrainResult tr = train::train_model(
+      frames, md0, to, [&](const std::string& stage, const std::string& msg) { report(stage, msg, 0, 0); });
+  result.model = std::move(tr.model);
+  result.report = std::move(tr.report);
+  if (acts.size() >= 2) result.model.window = o.window;
 
   ModelMetadata& md = result.model.metadata;
   md.feature_names = set.feature_names;
@@ -197,76 +164,15 @@ PersonTrainResult train_person_model(const std::string& manifest_path, const Per
 }
 
 std::string format_training_summary(const PersonTrainResult& r) {
-  std::ostringstream out;
-  char line[256];
-  std::snprintf(line, sizeof line, "%-22s %6s %8s %6s %9s %9s %9s %11s %5s %7s\n", "activity", "takes",
-                "frames", "used", "alpha", "beta", "gamma", "NLL", "iter", "time[s]");
-  out << line;
-  for (const auto& a : r.activities) {
-    const auto& p = a.fit.params;
-    const double beta = p.log_beta.size() == 1 ? std::exp(p.log_beta(0)) : std::exp(p.log_beta.mean());
-    std::snprintf(line, sizeof line, "%-22s %6d %8lld %6lld %9.4f %9.4f%s %9.5f %11.2f %5d %7.2f%s\n",
-                  a.activity.c_str(), a.takes, static_cast<long long>(a.frames_available),
-                  static_cast<long long>(a.frames_used), std::exp(p.log_alpha), beta,
-                  p.log_beta.size() == 1 ? " " : "*", std::exp(p.log_gamma), a.fit.nll, a.fit.iterations,
-                  a.fit.seconds, a.fit.converged ? "" : "  (not converged)");
-    out << line;
-  }
-  if (!r.activities.empty() && r.activities.front().fit.params.log_beta.size() > 1)
-    out << "  * ARD: geometric mean of the length-scales\n";
-  if (r.svm) {
-    const auto& s = *r.svm;
-    Eigen::Index frames = 0;
-    for (auto f : s.frames_per_class) frames += f;
-    std::snprintf(line, sizeof line,
-                  "SVM: %lld frames, C = %.4g, gamma = %.4g, CV accuracy %.1f%% (%d folds%s), %lld support "
-                  "vectors, %.2f s\n",
-                  static_cast<long long>(frames), s.chosen_c, s.chosen_gamma, 100 * s.cv_accuracy, s.folds,
-                  s.grouped_folds ? ", by take" : "", static_cast<long long>(s.support_vectors_union),
-                  s.total_seconds);
-    out << line;
-  }
-  std::snprintf(line, sizeof line, "total %.2f s (loading %.2f s)\n", r.total_seconds, r.load_seconds);
-  out << line;
-  return out.str();
+  char line[128];
+  std::snprintf(line, sizeof line, "%d takes; total %.2f s (loading %.2f s)\n", r.takes, r.total_seconds,
+                r.load_seconds);
+  return train::summary_table(r.report) + line;
 }
 
 nlohmann::json training_report_json(const PersonTrainResult& r) {
-  nlohmann::json j;
-  for (const auto& a : r.activities) {
-    nlohmann::json beta = nlohmann::json::array();
-    for (Eigen::Index i = 0; i < a.fit.params.log_beta.size(); ++i)
-      beta.push_back(std::exp(a.fit.params.log_beta(i)));
-    j["activities"].push_back({{"activity", a.activity},
-                               {"takes", a.takes},
-                               {"frames_available", a.frames_available},
-                               {"frames_used", a.frames_used},
-                               {"alpha", std::exp(a.fit.params.log_alpha)},
-                               {"beta", beta},
-                               {"gamma", std::exp(a.fit.params.log_gamma)},
-                               {"nll", a.fit.nll},
-                               {"iterations", a.fit.iterations},
-                               {"evaluations", a.fit.evaluations},
-                               {"converged", a.fit.converged},
-                               {"stop_reason", a.fit.stop_reason},
-                               {"jitter", a.fit.jitter},
-                               {"seconds", a.fit.seconds}});
-  }
-  if (r.svm) {
-    const auto& s = *r.svm;
-    nlohmann::json grid = nlohmann::json::array();
-    for (const auto& g : s.grid) grid.push_back({{"c", g.c}, {"gamma", g.gamma}, {"accuracy", g.accuracy}});
-    j["svm"] = {{"c", s.chosen_c},
-                {"gamma", s.chosen_gamma},
-                {"cv_accuracy",
-                 std::isfinite(s.cv_accuracy) ? nlohmann::json(s.cv_accuracy) : nlohmann::json(nullptr)},
-                {"folds", s.folds},
-                {"grouped_folds", s.grouped_folds},
-                {"support_vectors", s.support_vectors_union},
-                {"support_vectors_per_class", s.support_vectors_per_class},
-                {"grid", grid},
-                {"seconds", s.total_seconds}};
-  }
+  nlohmann::json j = train::report_to_json(r.report);
+  j["takes"] = r.takes;
   j["load_seconds"] = r.load_seconds;
   j["total_seconds"] = r.total_seconds;
   return j;

@@ -2,6 +2,8 @@
 // (Section 2.2-2.3, θ by marginal likelihood) on that person's takes, and the one-vs-all SVM (Section
 // 2.4, (C, γ) by grouped cross-validation) on all of that person's frames, with the sensor layout,
 // feature representation, body model and window settings recorded in the model metadata.
+// The manifest side only: the takes are built with the dataset builder (src/io/training_data.hpp) and
+// trained by the shared back end imupose::train::train_model (src/train, also behind posetrain --csv).
 // posetrain wires its command line to train_person_model(); the demo-model tool uses it too.
 #pragma once
 
@@ -12,6 +14,8 @@
 #include <imupose/svm_cross_validation.hpp>
 
 #include <nlohmann/json.hpp>
+
+#include "train/model_training.hpp"
 
 #include <cstdint>
 #include <functional>
@@ -51,18 +55,10 @@ struct TrainProgress {
 };
 using TrainProgressFn = std::function<void(const TrainProgress&)>;
 
-struct ActivityTrainSummary {
-  std::string activity;
-  int takes = 0;
-  Eigen::Index frames_available = 0;
-  Eigen::Index frames_used = 0;
-  GpFitReport fit;
-};
-
 struct PersonTrainResult {
   Model model;
-  std::vector<ActivityTrainSummary> activities;
-  std::optional<SvmTrainReport> svm;  ///< absent for a single-activity model
+  train::TrainReport report;  ///< per activity GP fit, classifier (train/model_training.hpp)
+  int takes = 0;
   double load_seconds = 0;
   double total_seconds = 0;
 };
@@ -72,11 +68,10 @@ struct PersonTrainResult {
 PersonTrainResult train_person_model(const std::string& manifest_path, const PersonTrainOptions& options,
                                      const TrainProgressFn& progress = {});
 
-/// Summary table (plain text, fixed columns): per activity frames, θ (α, β, γ), NLL, iterations, time;
-/// then the SVM's chosen (C, γ), CV accuracy, support vectors and time.
+/// Summary table (train::summary_table plus the loading line).
 std::string format_training_summary(const PersonTrainResult& result);
 
-/// Everything of the summary as JSON (for --report).
+/// train::report_to_json plus the takes and loading time (for --report).
 nlohmann::json training_report_json(const PersonTrainResult& result);
 
 }  // namespace imupose::eval
