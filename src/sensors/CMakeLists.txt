@@ -4,6 +4,6 @@ file(GLOB imupose_sensors_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}
 add_library(imupose_sensors STATIC ${imupose_sensors_sources})
 add_library(imupose::sensors ALIAS imupose_sensors)
 target_include_directories(imupose_sensors PUBLIC "${PROJECT_SOURCE_DIR}/src")
-target_link_libraries(imupose_sensors PUBLIC imupose::imupose imupose::lcmtypes PRIVATE Libserialport::Libserialport)
+target_link_libraries(imupose_sensors PUBLIC imupose::imupose imupose::lcmtypes PRIVATE Libserialport::Libserialport imupose_io)
 imupose_set_warnings(imupose_sensors)
 imupose_add_subdirectories()

@@ -14,6 +14,7 @@
 #include <utility>
 
 #include "imupose/error.hpp"
+#include "io/sensor_log.hpp"
 
 namespace imupose {
 
@@ -24,74 +25,34 @@ int find_site(const std::vector<std::string>& sites, const std::string& name) {
   return -1;
 }
 
-std::vector<std::string> split_csv_line(const std::string& line) {
-  std::vector<std::string> cells;
-  std::string cell;
-  std::istringstream ss(line);
-  while (std::getline(ss, cell, ',')) {
-    while (!cell.empty() && (cell.back() == '\r' || cell.back() == ' ')) cell.pop_back();
-    while (!cell.empty() && cell.front() == ' ') cell.erase(cell.begin());
-    cells.push_back(cell);
-  }
-  if (!line.empty() && line.back() == ',') cells.emplace_back();
-  return cells;
-}
 }  // namespace
 
 std::vector<ReplayRecord> load_sensor_log_csv(const std::string& path,
                                               const std::vector<std::string>& sites) {
-  std::ifstream in(path);
-  if (!in) throw FormatError(path + ": cannot open the sensor log");
-  std::string line;
-  int lineno = 0;
-  std::vector<std::string> header;
-  while (header.empty() && std::getline(in, line)) {
-    ++lineno;
-    if (line.empty() || line[0] == '#') continue;
-    header = split_csv_line(line);
+  // One reader for the sensor-log format (io/sensor_log.hpp: utime,site,yaw_rad,pitch_rad,roll_rad, bare
+  // or *_deg columns too, line:column errors), so what posesynth writes is what the daemon replays.
+  const io::SensorLog log = io::read_sensor_log(path);
+  std::vector<int> to_configured(log.sites.size(), -1);
+  bool any = false;
+  for (std::size_t k = 0; k < log.sites.size(); ++k) {
+    to_configured[k] = find_site(sites, log.sites[k]);
+    any = any || to_configured[k] >= 0;
   }
-  if (header.empty())
-    throw FormatError(path + ": empty sensor log (expected a header utime,site,yaw,pitch,roll)");
-  int col[5];
-  const char* names[5] = {"utime", "site", "yaw", "pitch", "roll"};
-  for (int k = 0; k < 5; ++k) {
-    col[k] = find_site(header, names[k]);
-    if (col[k] < 0)
-      throw FormatError(path + ":" + std::to_string(lineno) + ": missing column '" + names[k] + "'");
-  }
+  if (!any) throw FormatError(path + ": no rows for any configured site");
   std::vector<ReplayRecord> out;
-  std::int64_t last = INT64_MIN;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (line.empty() || line == "\r" || line[0] == '#') continue;
-    const auto cells = split_csv_line(line);
-    if (cells.size() != header.size())
-      throw FormatError(path + ":" + std::to_string(lineno) + ": " + std::to_string(cells.size()) +
-                        " cells, expected " + std::to_string(header.size()));
-    char* end = nullptr;
-    errno = 0;
-    const long long t = std::strtoll(cells[static_cast<std::size_t>(col[0])].c_str(), &end, 10);
-    if (cells[static_cast<std::size_t>(col[0])].empty() || *end != '\0' || errno != 0)
-      throw FormatError(path + ":" + std::to_string(lineno) + ": utime '" +
-                        cells[static_cast<std::size_t>(col[0])] + "' is not an integer (microseconds)");
-    if (t < last) throw FormatError(path + ":" + std::to_string(lineno) + ": utime decreases");
-    last = t;
-    const int site = find_site(sites, cells[static_cast<std::size_t>(col[1])]);
+  out.reserve(log.samples.size());
+  for (const SiteSample& s : log.samples) {
+    const int site = to_configured[static_cast<std::size_t>(s.site)];
     if (site < 0) continue;
     ReplayRecord r;
-    r.utime = t;
+    r.utime = s.utime;
     r.site = site;
-    for (int k = 0; k < 3; ++k) {
-      const std::string& c = cells[static_cast<std::size_t>(col[2 + k])];
-      const double v = std::strtod(c.c_str(), &end);
-      if (c.empty() || *end != '\0' || !std::isfinite(v))
-        throw FormatError(path + ":" + std::to_string(lineno) + ": " + names[2 + k] + " '" + c +
-                          "' is not a finite number (radians)");
-      r.ypr[k] = v;
-    }
+    r.ypr = s.ypr;
     out.push_back(r);
   }
-  if (out.empty()) throw FormatError(path + ": no rows for any configured site");
+  // Times increase per site (checked by the reader); sites logged in blocks are merged into one clock.
+  std::stable_sort(out.begin(), out.end(),
+                   [](const ReplayRecord& a, const ReplayRecord& b) { return a.utime < b.utime; });
   return out;
 }
 

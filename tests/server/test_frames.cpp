@@ -191,7 +191,9 @@ TEST(SensorLogCsv, ReadsKnownSitesAndNamesBadLines) {
     (void)load_sensor_log_csv(path, {"lfa"});
     FAIL();
   } catch (const FormatError& e) {
-    EXPECT_NE(std::string(e.what()).find(":3: utime decreases"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(":3:1 (utime): time goes backwards for site 'lfa'"),
+              std::string::npos)
+        << e.what();
   }
   {
     std::ofstream f(path);
@@ -201,8 +203,18 @@ TEST(SensorLogCsv, ReadsKnownSitesAndNamesBadLines) {
     (void)load_sensor_log_csv(path, {"lfa"});
     FAIL();
   } catch (const FormatError& e) {
-    EXPECT_NE(std::string(e.what()).find(":2: pitch 'zz'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(":2:4 (pitch): expected a finite number, found 'zz'"),
+              std::string::npos)
+        << e.what();
   }
+  {
+    // What posesynth writes: unit-named columns and a comment line.
+    std::ofstream f(path);
+    f << "# posesynth\nutime,site,yaw_rad,pitch_rad,roll_rad\n1000,lfa,0.1,0.2,0.3\n2000,lfa,0.2,0.3,0.4\n";
+  }
+  const auto synth = load_sensor_log_csv(path, {"lfa"});
+  ASSERT_EQ(synth.size(), 2u);
+  EXPECT_DOUBLE_EQ(synth[1].ypr[0], 0.2);
   std::remove(path.c_str());
 }
 
