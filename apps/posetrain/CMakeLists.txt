@@ -1,5 +1,5 @@
 add_executable(posetrain main.cpp)
-target_link_libraries(posetrain PRIVATE imupose_train imupose_io CLI11::CLI11)
+target_link_libraries(posetrain PRIVATE imupose_eval_data imupose_train imupose_io CLI11::CLI11)
 target_compile_definitions(posetrain PRIVATE IMUPOSE_VERSION="${PROJECT_VERSION}")
 imupose_set_warnings(posetrain)
 install(TARGETS posetrain RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

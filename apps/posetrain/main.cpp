@@ -1,5 +1,6 @@
 // posetrain: trains a person-specific model (one GP per activity + the activity SVM) and writes the
-// binary model file. Input: the tabular CSV (x:/y: columns, optional activity and sequence columns).
+// binary model file. Input: a tabular CSV (x:/y: columns, optional activity and sequence columns), or a
+// dataset manifest of motion-capture recordings and the person (actor) to train for.
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -9,9 +10,11 @@
 #include <iostream>
 #include <string>
 
+#include "eval/person_trainer.hpp"
 #include "imupose/error.hpp"
 #include "imupose/model_file.hpp"
 #include "io/csv_table.hpp"
+#include "io/noise_yaml.hpp"
 #include "train/feature_layout.hpp"
 #include "train/model_training.hpp"
 
@@ -23,6 +26,18 @@ constexpr int kExitBadInput = 2;
 
 struct Cli {
   std::string csv;
+  std::string manifest;
+  std::string actor;
+  std::vector<std::string> activities;
+  std::vector<std::string> sites;
+  std::string data_root;
+  double rate = 30.0;
+  std::string noise = "default";
+  std::string features = "gravity";
+  std::string window = "histogram";
+  int window_frames = 15;
+  int svm_frames = 300;
+  std::uint64_t seed = 1;
   std::string out;
   std::string report;
   std::string kernel = "isotropic";
@@ -31,7 +46,7 @@ struct Cli {
   double min_gamma_fraction = 1e-2;
   int max_iterations = 200;
   int restarts = 0;
-  long max_frames = 0;
+  long max_frames = -1;
   bool no_classifier = false;
   int svm_folds = 5;
   unsigned threads = 0;
@@ -52,6 +67,51 @@ void write_report(const std::string& path, const nlohmann::json& j) {
   }
 }
 
+int train_from_manifest(const Cli& cli, const imupose::WindowSettings& window, bool tty) {
+  imupose::eval::PersonTrainOptions opt;
+  opt.actor = cli.actor;
+  opt.activities = cli.activities;
+  opt.sites = cli.sites;
+  opt.data_root = cli.data_root;
+  opt.rate_hz = cli.rate;
+  opt.max_frames_per_activity = cli.max_frames < 0 ? 500 : static_cast<int>(cli.max_frames);
+  opt.svm_frames_per_activity = cli.svm_frames;
+  opt.ard = cli.kernel == "ard";
+  opt.representation = imupose::parse_feature_representation(cli.features);
+  opt.noise = imupose::io::noise_from_spec(cli.noise);
+  opt.seed = cli.seed;
+  opt.window = window;
+  opt.probability = window.mode == imupose::WindowMode::kHmm;
+  opt.svm_folds = cli.svm_folds;
+  opt.threads = cli.threads;
+  imupose::eval::TrainProgressFn progress;
+  if (!cli.quiet) {
+    progress = [tty](const imupose::eval::TrainProgress& p) {
+      if (tty) {
+        std::cerr << "\rposetrain: " << p.stage << " " << p.done << "/" << p.total << " " << p.item
+                  << "        " << std::flush;
+      } else if (p.done == p.total || p.stage == "gp") {
+        std::cerr << "posetrain: " << p.stage << " " << p.done << "/" << p.total << " " << p.item << "\n";
+      }
+    };
+  }
+  const auto result = imupose::eval::train_person_model(cli.manifest, opt, progress);
+  if (!cli.quiet && tty) std::cerr << "\n";
+  imupose::save_model(result.model, cli.out);
+  if (!cli.report.empty()) {
+    auto j = imupose::eval::training_report_json(result);
+    j["model"] = cli.out;
+    j["manifest"] = cli.manifest;
+    j["actor"] = cli.actor;
+    write_report(cli.report, j);
+  }
+  if (!cli.quiet) {
+    std::cout << imupose::eval::format_training_summary(result);
+    std::cout << "model written to " << cli.out << "\n";
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -59,10 +119,56 @@ int main(int argc, char** argv) {
       "posetrain: train a person-specific pose model (one Gaussian process per activity, paper Eq. 1-6, and "
       "a\n"
       "one-vs-all SVM activity classifier) from a tabular CSV and write the binary model file.\n"
-      "CSV: header row; feature columns x:<name>, joint-angle columns y:<name> (radians); optional\n"
-      "'activity' (one GP each; >= 2 activities also train the classifier) and 'sequence' columns."};
+      "From a CSV (--csv): header row; feature columns x:<name>, joint-angle columns y:<name> (radians);\n"
+      "optional 'activity' (one GP each; >= 2 activities also train the classifier) and 'sequence' columns.\n"
+      "From recordings (--manifest M.yaml --actor A): the person's BVH takes become virtual-sensor features\n"
+      "(noise model) and 35 joint angles (body model); the sensor layout is recorded in the model."};
   Cli cli;
-  app.add_option("--csv", cli.csv, "training CSV (x:/y: columns)")->required()->check(CLI::ExistingFile);
+  auto* csv_opt = app.add_option("--csv", cli.csv, "training CSV (x:/y: columns)")->check(CLI::ExistingFile);
+  auto* manifest_opt = app.add_option("--manifest", cli.manifest, "dataset manifest (YAML) of recordings")
+                           ->check(CLI::ExistingFile);
+  csv_opt->excludes(manifest_opt);
+  app.add_option("--actor", cli.actor, "with --manifest: the person to train for (the manifest's actor)")
+      ->needs(manifest_opt);
+  app.add_option("--activities", cli.activities,
+                 "with --manifest: activities to train (default: all of the actor's)")
+      ->delimiter(',')
+      ->needs(manifest_opt);
+  app.add_option("--sites", cli.sites,
+                 "with --manifest: sensor sites in input order (default: "
+                 "left_wrist,right_wrist,left_shin,right_shin)")
+      ->delimiter(',')
+      ->needs(manifest_opt);
+  app.add_option("--data-root", cli.data_root, "with --manifest: folder the entries' paths are relative to")
+      ->needs(manifest_opt);
+  app.add_option("--rate", cli.rate,
+                 "with --manifest: frame rate to resample the takes to (Hz; 0: the files')")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str()
+      ->needs(manifest_opt);
+  app.add_option("--noise", cli.noise,
+                 "with --manifest: virtual-sensor noise: none | default | white:DEG | FILE.yaml")
+      ->capture_default_str()
+      ->needs(manifest_opt);
+  app.add_option("--features", cli.features,
+                 "with --manifest: sensor features: gravity or pitch_roll (the paper's)")
+      ->check(CLI::IsMember({"gravity", "pitch_roll"}))
+      ->capture_default_str()
+      ->needs(manifest_opt);
+  app.add_option("--window", cli.window,
+                 "activity weighting stored in the model: histogram (Eq. 7), frame or hmm")
+      ->check(CLI::IsMember({"histogram", "frame", "hmm"}))
+      ->capture_default_str();
+  app.add_option("--window-frames", cli.window_frames, "histogram window length w in frames")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--svm-frames", cli.svm_frames, "with --manifest: SVM training frames per activity")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str()
+      ->needs(manifest_opt);
+  app.add_option("--seed", cli.seed, "with --manifest: noise seed")
+      ->capture_default_str()
+      ->needs(manifest_opt);
   app.add_option("--out", cli.out, "model file to write (written atomically)")->required();
   app.add_option("--report", cli.report, "write the fit reports as JSON to this file");
   app.add_option("--kernel", cli.kernel,
@@ -96,13 +202,19 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("posetrain ") + IMUPOSE_VERSION);
   try {
     app.parse(argc, argv);
+    if (cli.csv.empty() && cli.manifest.empty())
+      throw CLI::ValidationError("--csv or --manifest", "one is required");
   } catch (const CLI::ParseError& e) {
     const int rc = app.exit(e);
     return rc == 0 ? kExitOk : kExitBadInput;
   }
 
   const bool tty = ::isatty(STDERR_FILENO) != 0;
+  imupose::WindowSettings window;
+  window.mode = imupose::parse_window_mode(cli.window);
+  window.frames = cli.window_frames;
   try {
+    if (!cli.manifest.empty()) return train_from_manifest(cli, window, tty);
     const auto data = imupose::io::to_tabular(imupose::io::read_csv(cli.csv), true);
     imupose::train::TrainingFrames frames{data.x, data.y, data.activity, data.sequence};
 
@@ -128,7 +240,8 @@ int main(int argc, char** argv) {
     opt.gp.min_gamma_fraction = cli.min_gamma_fraction;
     opt.gp.cg.max_iterations = cli.max_iterations;
     opt.gp.restarts = cli.restarts;
-    opt.max_frames_per_activity = cli.max_frames;
+    opt.max_frames_per_activity = cli.max_frames < 0 ? 0 : cli.max_frames;
+    opt.svm.probability = window.mode == imupose::WindowMode::kHmm;
     opt.train_classifier = !cli.no_classifier;
     opt.svm.folds = cli.svm_folds;
     opt.svm.threads = cli.threads;
@@ -148,7 +261,8 @@ int main(int argc, char** argv) {
       std::cerr << "posetrain: " << data.x.rows() << " frames, " << data.x.cols() << " features, "
                 << data.y.cols() << " outputs from " << cli.csv << "\n";
     }
-    const auto result = imupose::train::train_model(frames, md, opt, progress);
+    auto result = imupose::train::train_model(frames, md, opt, progress);
+    result.model.window = window;
     if (!cli.quiet && tty) std::cerr << "\r";
     imupose::save_model(result.model, cli.out);
     if (!cli.report.empty()) {

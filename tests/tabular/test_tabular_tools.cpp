@@ -196,3 +196,36 @@ TEST_F(TabularTools, UsageErrorsExitTwo) {
 }
 
 }  // namespace
+
+namespace {
+
+// posetrain from recordings: the shipped CMU manifest, one person (subject 07). Label "data" would be
+// more precise, but this file's other tests are unit tests; it skips when the data are absent.
+TEST_F(TabularTools, ManifestTrainingRecordsTheSensorLayout) {
+  const char* root = std::getenv("IMUPOSE_DATA_ROOT");
+  if (root == nullptr || !fs::exists(fs::path(root) / "cmu-mb" / "walking" / "07_01.bvh"))
+    GTEST_SKIP() << "motion-capture data not found (IMUPOSE_DATA_ROOT=" << (root ? root : "unset") << ")";
+  const std::string manifest = std::string(IMUPOSE_SOURCE_DIR) + "/models/manifests/cmu.yaml";
+  const ToolRun t = run(kTrain + " -q --manifest " + manifest + " --data-root " + root +
+                        " --actor 07 --max-frames 120 --features pitch_roll --noise white:1 --out " +
+                        path("m.imp") + " --report " + path("r.json"));
+  ASSERT_EQ(t.code, 0) << t.output;
+  const imupose::Model model = imupose::load_model(path("m.imp"));
+  ASSERT_EQ(model.activities.size(), 1U);
+  EXPECT_EQ(model.activities[0].activity, "walk");
+  EXPECT_EQ(model.activities[0].num_train(), 120);
+  EXPECT_EQ(model.metadata.feature_representation, "pitch_roll");
+  EXPECT_EQ(model.metadata.sensor_sites,
+            (std::vector<std::string>{"left_wrist", "right_wrist", "left_shin", "right_shin"}));
+  EXPECT_EQ(model.metadata.joint_names.size(), 35U);
+  EXPECT_EQ(model.input_dim(), 8);
+  EXPECT_TRUE(fs::exists(path("r.json")));
+
+  const ToolRun bad = run(kTrain + " -q --manifest " + manifest + " --data-root " + root +
+                          " --actor nobody --out " + path("n.imp"));
+  EXPECT_EQ(bad.code, 2) << bad.output;
+  EXPECT_THAT(bad.output, HasSubstr("nobody"));
+  EXPECT_FALSE(fs::exists(path("n.imp")));
+}
+
+}  // namespace
