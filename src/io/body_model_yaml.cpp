@@ -207,7 +207,10 @@ BodyModel parse(const cv::FileStorage& fs, const std::string& source) {
     }
   }
   if (r.errors.empty()) {
-    for (const std::string& p : m.problems()) r.errors.push_back(source + (": " + p));
+    for (const std::string& p : m.problems()) {
+      r.errors.push_back(source + ": ");
+      r.errors.back() += p;
+    }
   }
   if (!r.errors.empty()) {
     std::string msg = "invalid body model (" + std::to_string(r.errors.size()) + " problem" +
