@@ -13,6 +13,8 @@ option(IMUPOSE_BUILD_TESTS "Build the unit, integration and end-to-end tests" ${
 option(IMUPOSE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ${IMUPOSE_MASTER_PROJECT})
 option(IMUPOSE_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 option(IMUPOSE_WERROR "Treat compiler warnings as errors (CI)" OFF)
+option(IMUPOSE_NATIVE "Build the tools, tests and benchmarks for this machine's CPU (-march=native; e.g. AVX2 makes\
+ Eigen's exp vectorise). The installed header library carries no such flag" OFF)
 set(IMUPOSE_DATA_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Root of the motion-capture recordings used by data tests (tests skip when absent)")
 

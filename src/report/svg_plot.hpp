@@ -44,9 +44,13 @@ std::string format_tick(double v);
 
 struct Axis {
   Axis() = default;
-  Axis(std::string label_, std::string unit_ = "", std::optional<double> min_ = {},
-       std::optional<double> max_ = {}, bool log_ = false)
-      : label(std::move(label_)), unit(std::move(unit_)), min(min_), max(max_), log(log_) {}
+  Axis(std::string axis_label, std::string axis_unit = "", std::optional<double> range_min = {},
+       std::optional<double> range_max = {}, bool log_scale = false)
+      : label(std::move(axis_label)),
+        unit(std::move(axis_unit)),
+        min(range_min),
+        max(range_max),
+        log(log_scale) {}
   std::string label;               ///< e.g. "error"
   std::string unit;                ///< e.g. "°" or "s"; rendered as "label [unit]"
   std::optional<double> min, max;  ///< fixed range; otherwise from the data (with nice rounding)

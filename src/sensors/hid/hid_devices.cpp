@@ -77,8 +77,8 @@ std::string HidSelector::describe() const {
 }
 
 std::vector<HidDeviceEntry> enumerate_hid_devices() {
-  static const int init = hid_init();
-  (void)init;
+  static const int kInitResult = hid_init();  // once per process; hidapi is not re-entrant here
+  (void)kInitResult;
   std::vector<HidDeviceEntry> out;
   hid_device_info* list = hid_enumerate(0, 0);
   for (const hid_device_info* d = list; d != nullptr; d = d->next) {
