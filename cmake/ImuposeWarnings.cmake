@@ -24,3 +24,23 @@ function(imupose_add_subdirectories)
     endif()
   endforeach()
 endfunction()
+
+# imupose_support_libs(<source> <tag> <libs-var> <missing-var>): the libraries a bench/fuzz source names
+# in a line "// <tag>-libs: a b", and those of them that are project libraries (imupose*) not built in
+# this configuration (e.g. IMUPOSE_BUILD_APPS=OFF); other names are system libraries.
+function(imupose_support_libs source tag libs_var missing_var)
+  set(libs "")
+  file(STRINGS "${source}" libs_line REGEX "^// ${tag}-libs:")
+  if(libs_line)
+    string(REPLACE "// ${tag}-libs:" "" libs "${libs_line}")
+    separate_arguments(libs)
+  endif()
+  set(missing "")
+  foreach(lib IN LISTS libs)
+    if(lib MATCHES "^imupose" AND NOT TARGET ${lib})
+      list(APPEND missing ${lib})
+    endif()
+  endforeach()
+  set(${libs_var} "${libs}" PARENT_SCOPE)
+  set(${missing_var} "${missing}" PARENT_SCOPE)
+endfunction()

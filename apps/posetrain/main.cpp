@@ -6,13 +6,13 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <string>
 
 #include "eval/person_trainer.hpp"
 #include "imupose/error.hpp"
 #include "imupose/model_file.hpp"
+#include "io/atomic_file.hpp"
 #include "io/csv_table.hpp"
 #include "io/noise_yaml.hpp"
 #include "train/feature_layout.hpp"
@@ -54,17 +54,7 @@ struct Cli {
 };
 
 void write_report(const std::string& path, const nlohmann::json& j) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp);
-    if (!out) throw imupose::InvalidArgument(path + ": cannot open report for writing");
-    out << j.dump(2) << '\n';
-    if (!out) throw imupose::InvalidArgument(path + ": write failed");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw imupose::InvalidArgument(path + ": cannot move the report into place");
-  }
+  imupose::io::write_file_atomic(path, j.dump(2) + "\n");
 }
 
 int train_from_manifest(const Cli& cli, const imupose::WindowSettings& window, bool tty) {

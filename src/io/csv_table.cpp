@@ -1,16 +1,14 @@
 #include "csv_table.hpp"
 
-#include <unistd.h>
-
 #include <cerrno>
 #include <charconv>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <set>
 #include <sstream>
 
+#include "atomic_file.hpp"
 #include "imupose/error.hpp"
 
 namespace imupose::io {
@@ -185,30 +183,23 @@ std::string format_double(double v) {
 
 void write_csv_atomic(const std::string& path, const std::vector<std::string>& header,
                       const std::vector<std::vector<std::string>>& rows) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw FormatError(path + ": cannot open for writing: " + std::strerror(errno));
-    auto write_row = [&](const std::vector<std::string>& cells) {
-      for (std::size_t c = 0; c < cells.size(); ++c) {
-        if (c) out << ',';
-        out << cells[c];
-      }
-      out << '\n';
-    };
-    write_row(header);
-    for (const auto& row : rows) write_row(row);
-    out.flush();
-    if (!out) {
-      out.close();
-      std::remove(tmp.c_str());
-      throw FormatError(path + ": write failed (disk full?)");
+  std::string text;
+  auto append_row = [&text](const std::vector<std::string>& cells) {
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+      if (c) text += ',';
+      text += cells[c];
     }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string reason = std::strerror(errno);
-    std::remove(tmp.c_str());
-    throw FormatError(path + ": cannot rename temporary file into place: " + reason);
+    text += '\n';
+  };
+  append_row(header);
+  for (const auto& row : rows) append_row(row);
+  try {
+    write_file_atomic(path, text);
+  } catch (const FormatError&) {
+    throw;
+  } catch (const Error& e) {
+    // The tabular API reports every file problem as a FormatError (see csv_table.hpp).
+    throw FormatError(e.what());
   }
 }
 

@@ -50,8 +50,8 @@ TabularData to_tabular(const CsvTable& table, bool require_targets);
 Eigen::MatrixXd select_features(const TabularData& data, const std::vector<std::string>& names,
                                 const std::string& path);
 
-/// Writes a CSV atomically: to `path.tmp.<pid>` first, renamed over `path` only when complete, so a
-/// failure never leaves a half-written file. Doubles are written with 17 significant digits.
+/// Writes a CSV atomically (io::write_file_atomic: a temporary file renamed over `path` when complete),
+/// so a failure never leaves a half-written file; failures are FormatErrors naming the path.
 void write_csv_atomic(const std::string& path, const std::vector<std::string>& header,
                       const std::vector<std::vector<std::string>>& rows);
 
