@@ -9,7 +9,7 @@ model: demo/demo.imp
 # Body sites in the model's input order (the model file records them; a mismatch is a config error).
 sites: [left_wrist, right_wrist, left_shin, right_shin]
 sensors:
-  # The raw sensor log (utime,site,yaw,pitch,roll; radians) written by posesynth, replayed at recorded
+  # The raw sensor log (utime,site,yaw_rad,pitch_rad,roll_rad) written by posesynth, replayed at recorded
   # speed and looped. speed: 2 plays twice as fast; speed: 0 as fast as possible (use trigger: master).
   - type: replay
     sites: [left_wrist, right_wrist, left_shin, right_shin]
