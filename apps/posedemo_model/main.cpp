@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   imupose::eval::PersonTrainOptions o;
   o.activities = {"walk", "run", "dribble"};
   o.max_frames_per_activity = 300;
+  o.svm_frames_per_activity = 0;  // all frames, as when models/demo/demo.imp was made (README's command)
   std::uint64_t log_seed = 7;
   app.add_option("--manifest", manifest, "CMU manifest");
   app.add_option("--data-root", data_root, "root of the recordings (default: the manifest's)");
@@ -38,6 +39,7 @@ int main(int argc, char** argv) {
   app.add_option("--held-out", held_out, "sequences left out of training and used for the log")
       ->delimiter(',');
   app.add_option("--max-frames", o.max_frames_per_activity, "GP training frames per activity");
+  app.add_option("--svm-frames", o.svm_frames_per_activity, "SVM training frames per activity (0: all)");
   app.add_option("--rate", o.rate_hz, "frame rate [Hz]");
   app.add_option("--seed", o.seed, "training noise seed");
   app.add_option("--log-seed", log_seed, "demo log noise seed");

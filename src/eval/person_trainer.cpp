@@ -134,6 +134,7 @@ PersonTrainResult train_person_model(const std::string& manifest_path, const Per
   to.svm.threads = o.threads;
   to.svm.probability = o.probability || o.window.mode == WindowMode::kHmm;
   to.max_frames_per_activity = o.max_frames_per_activity;
+  to.max_svm_frames_per_activity = o.svm_frames_per_activity;
   to.threads = o.threads;
   ModelMetadata md0;
   train::TrainResult tr = train::train_model(
@@ -156,6 +157,7 @@ PersonTrainResult train_person_model(const std::string& manifest_path, const Per
               {"manifest", manifest.name},
               {"kernel", o.ard ? "ard" : "isotropic"},
               {"max_frames_per_activity", std::to_string(o.max_frames_per_activity)},
+              {"svm_frames_per_activity", std::to_string(o.svm_frames_per_activity)},
               {"noise_white_deg", fmt3(o.noise.white_sd * 180.0 / 3.14159265358979323846)},
               {"seed", std::to_string(o.seed)}};
   result.model.validate();

@@ -139,23 +139,37 @@ TrainResult train_model(const TrainingFrames& frames, const ModelMetadata& metad
   if (failure) std::rethrow_exception(failure);
 
   if (options.train_classifier && names.size() >= 2) {
-    if (progress) progress("svm", "training the activity classifier on " + std::to_string(n) + " frames");
-    Eigen::VectorXi labels(n);
-    for (Eigen::Index i = 0; i < n; ++i) labels(i) = label[static_cast<std::size_t>(i)];
+    // The classifier's frames: every activity capped at max_svm_frames_per_activity, in input order.
+    std::vector<Eigen::Index> svm_rows;
+    for (std::size_t a = 0; a < names.size(); ++a)
+      for (auto k :
+           even_subsample(static_cast<Eigen::Index>(rows_of[a].size()), options.max_svm_frames_per_activity))
+        svm_rows.push_back(rows_of[a][static_cast<std::size_t>(k)]);
+    std::sort(svm_rows.begin(), svm_rows.end());
+    const auto ns = static_cast<Eigen::Index>(svm_rows.size());
+    if (progress)
+      progress("svm", "training the activity classifier on " + std::to_string(ns) + " of " +
+                          std::to_string(n) + " frames");
+    Eigen::VectorXi labels(ns);
+    std::vector<std::string> svm_sequence(svm_rows.size());
+    for (Eigen::Index i = 0; i < ns; ++i) {
+      const auto row = static_cast<std::size_t>(svm_rows[static_cast<std::size_t>(i)]);
+      labels(i) = label[row];
+      svm_sequence[static_cast<std::size_t>(i)] = frames.sequence[row];
+    }
     std::vector<std::string> groups;
     bool have_groups = false;
-    for (const auto& s : frames.sequence) have_groups = have_groups || !s.empty();
+    for (const auto& s : svm_sequence) have_groups = have_groups || !s.empty();
     // Grouped folds (whole sequences held out) are the honest estimate for time-correlated frames, but
     // only possible when every activity has at least two sequences; otherwise a fold would lack a class.
     if (have_groups) {
       std::vector<std::set<std::string>> groups_of(names.size());
-      for (Eigen::Index i = 0; i < n; ++i)
-        groups_of[static_cast<std::size_t>(label[static_cast<std::size_t>(i)])].insert(
-            frames.sequence[static_cast<std::size_t>(i)]);
+      for (Eigen::Index i = 0; i < ns; ++i)
+        groups_of[static_cast<std::size_t>(labels(i))].insert(svm_sequence[static_cast<std::size_t>(i)]);
       std::size_t fewest = groups_of.front().size();
       for (const auto& g : groups_of) fewest = std::min(fewest, g.size());
       if (fewest >= 2) {
-        groups = frames.sequence;
+        groups = svm_sequence;
       } else if (progress) {
         progress("svm",
                  "an activity has a single sequence: cross-validation folds are stratified by frame, "
@@ -169,7 +183,7 @@ TrainResult train_model(const TrainingFrames& frames, const ModelMetadata& metad
                                fmt_double(100.0 * p.best_accuracy, 4) + "%");
       };
     }
-    SvmTrainResult trained = train_svm(frames.x, labels, names, svm, groups);
+    SvmTrainResult trained = train_svm(take_rows(frames.x, svm_rows), labels, names, svm, groups);
     result.model.classifier = std::move(trained.model);
     result.report.classifier = std::move(trained.report);
   }

@@ -33,6 +33,10 @@ struct TrainOptions {
   /// Cap on GP training frames per activity (0: all). Frames are taken evenly spaced in time order,
   /// which keeps the coverage of a take; accuracy plateaus near 500 frames (paper Section 3.5).
   Eigen::Index max_frames_per_activity = 0;
+  /// Cap on the classifier's training frames per activity (0: all), evenly spaced the same way. The SVM's
+  /// cost grows faster than linearly with its frames; the grouped CV accuracy has levelled off by a few
+  /// hundred frames per activity on the recordings (poseeval).
+  Eigen::Index max_svm_frames_per_activity = 0;
   /// Fit activity GPs on this many threads (0: hardware concurrency).
   unsigned threads = 0;
 };
