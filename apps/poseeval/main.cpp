@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <string>
 
@@ -73,8 +74,18 @@ int main(int argc, char** argv) {
   app.add_option("--window", so.window, "activity window length [frames] (Eq. 7)");
   app.add_option("--threads", so.threads, "worker threads (0: all cores)");
   app.add_option("--max-folds", so.max_folds, "limit leave-one-out folds per person (0: all)");
+  app.add_option(
+         "--sections", so.sections,
+         "experiments to run (default all): activity (3.2-3.4), sensors, training-size, chronological")
+      ->delimiter(',')
+      ->check(CLI::IsMember(imupose::eval::kSectionNames));
   app.add_flag("--quick", so.quick, "CI subset: one actor, 3 folds, fewer training sizes");
   app.add_flag("--quiet,-q", quiet, "no progress on stderr");
+  std::string render;
+  app.add_option("--render", render,
+                 "only re-render report.md and the SVG plots into --out from an existing report.json "
+                 "(no study is run)")
+      ->check(CLI::ExistingFile);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -86,6 +97,20 @@ int main(int argc, char** argv) {
     const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::cerr << "[" << static_cast<int>(t) << " s] " << s << std::endl;
   };
+  if (!render.empty()) {
+    try {
+      std::ifstream in(render);
+      const nlohmann::json result = nlohmann::json::parse(in);
+      for (const auto& f : imupose::eval::write_study_report(result, out_dir)) log("wrote " + f);
+      return 0;
+    } catch (const nlohmann::json::exception& e) {
+      std::cerr << "poseeval: " << render << ": not a poseeval report.json: " << e.what() << "\n";
+      return 2;
+    } catch (const std::exception& e) {
+      std::cerr << "poseeval: " << e.what() << "\n";
+      return 2;
+    }
+  }
   so.log = log;
   so.ard = kernel == "ard";
   try {

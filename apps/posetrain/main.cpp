@@ -36,7 +36,7 @@ struct Cli {
   std::string features = "gravity";
   std::string window = "histogram";
   int window_frames = 15;
-  int svm_frames = 300;
+  int svm_frames = imupose::eval::PersonTrainOptions{}.svm_frames_per_activity;
   std::uint64_t seed = 1;
   std::string out;
   std::string report;

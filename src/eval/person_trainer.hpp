@@ -33,8 +33,11 @@ struct PersonTrainOptions {
   std::string data_root;                       ///< overrides the manifest's data root when non-empty
   double rate_hz = 30.0;                       ///< target frame rate (0: the files')
   int max_frames_per_activity = 500;  ///< GP training frames per activity (even subsample, Section 3.5)
-  int svm_frames_per_activity = 300;  ///< SVM training frames per activity
-  bool ard = false;                   ///< ARD kernel (default: the paper's isotropic kernel)
+  /// SVM training frames per activity (even subsample). 600 rather than 300: with 8 activities the
+  /// grouped CV accuracy inside the training takes rises with it (Bandai, poseeval: 94.9 -> 95.3%,
+  /// 95.7 -> 96.0%, 91.5 -> 91.6% per style), at about twice the SVM training time.
+  int svm_frames_per_activity = 600;
+  bool ard = false;  ///< ARD kernel (default: the paper's isotropic kernel)
   FeatureRepresentation representation = FeatureRepresentation::kGravity;
   NoiseParams noise = NoiseParams::defaults();  ///< virtual-sensor noise during training
   std::uint64_t seed = 1;

@@ -304,9 +304,9 @@ FoldResult run_fold(const Dataset& d, const std::string& actor, int k, const std
     }
   }
   SvmTrainOptions so;
-  so.c_grid = log_grid(1, 100, 3);
-  so.gamma_grid = log_grid(0.03, 0.3, 3);
-  so.folds = 3;
+  so.c_grid = o.svm_c_grid;
+  so.gamma_grid = o.svm_gamma_grid;
+  so.folds = o.svm_folds;
   so.threads = 1;  // the study parallelises over folds
   so.probability = true;
   std::vector<std::string> groups;
@@ -346,8 +346,10 @@ FoldResult run_fold(const Dataset& d, const std::string& actor, int k, const std
     svm.model.probabilities(dec, p);
     prob.row(i) = p.transpose();
   }
-  const Eigen::MatrixXd w_win = window_weights(frame_class, n_act, o.window);
-  const Eigen::MatrixXd w_hmm = hmm_weights(prob, o.hmm_stay);
+  const SequenceWeights sw_win = window_weights(frame_class, n_act, o.window);
+  const SequenceWeights sw_hmm = hmm_weights(prob, o.hmm_stay);
+  const Eigen::MatrixXd& w_win = sw_win.weights;
+  const Eigen::MatrixXd& w_hmm = sw_hmm.weights;
   // Blended poses (Eq. 7): Σ_n w_n · GP_n(x); the oracle uses the true activity's GP.
   Eigen::MatrixXd pose_win = Eigen::MatrixXd::Zero(frames, dofs), pose_hmm = pose_win, pose_frame = pose_win,
                   pose_oracle = pose_win;
@@ -370,13 +372,10 @@ FoldResult run_fold(const Dataset& d, const std::string& actor, int k, const std
       row += n;
     }
   }
-  std::vector<int> win_class(static_cast<std::size_t>(frames)), hmm_class(static_cast<std::size_t>(frames));
+  // Window and HMM classes as the Estimator reports them (ActivityWindow / HmmFilter argmax).
+  const std::vector<int>& win_class = sw_win.argmax;
+  const std::vector<int>& hmm_class = sw_hmm.argmax;
   for (Eigen::Index i = 0; i < frames; ++i) {
-    Eigen::Index b = 0;
-    w_win.row(i).maxCoeff(&b);
-    win_class[static_cast<std::size_t>(i)] = static_cast<int>(b);
-    w_hmm.row(i).maxCoeff(&b);
-    hmm_class[static_cast<std::size_t>(i)] = static_cast<int>(b);
     r.frame.add(truth[static_cast<std::size_t>(i)], frame_class[static_cast<std::size_t>(i)]);
     r.window.add(truth[static_cast<std::size_t>(i)], win_class[static_cast<std::size_t>(i)]);
     r.hmm.add(truth[static_cast<std::size_t>(i)], hmm_class[static_cast<std::size_t>(i)]);
@@ -497,6 +496,7 @@ struct SimpleResult {
   Cell cell;
   double gp_seconds = 0;
   Eigen::Index frames = 0;
+  std::string take;  // the held-out take
 };
 
 SimpleResult run_simple(const SimpleTask& t, const StudyOptions& o, bool baselines) {
@@ -507,6 +507,7 @@ SimpleResult run_simple(const SimpleTask& t, const StudyOptions& o, bool baselin
   for (std::size_t i = 0; i < ids.size(); ++i)
     if (static_cast<int>(i) != t.fold) train.push_back(ids[i]);
   const Take& test = t.d->takes[static_cast<std::size_t>(ids[static_cast<std::size_t>(t.fold)])];
+  r.take = test.name;
   const TrainSet tr = gather(*t.d, train, t.cols, t.cap);
   const MethodPredictions mp = fit_all(t.activity, tr, {take_x(test, t.cols)}, o, baselines);
   for (int m = 0; m < kMethods; ++m)
@@ -525,6 +526,13 @@ json run_study(const StudyInputs& in, const StudyOptions& options) {
     throw InvalidArgument("run_study: the benchmark dataset is empty");
   StudyOptions o = options;
   if (o.quick && o.max_folds == 0) o.max_folds = 3;
+  for (const auto& name : o.sections)
+    if (std::find(kSectionNames.begin(), kSectionNames.end(), name) == kSectionNames.end())
+      throw InvalidArgument("run_study: unknown section '" + name +
+                            "' (activity, sensors, training-size, chronological)");
+  auto wants = [&](const char* name) {
+    return o.sections.empty() || std::find(o.sections.begin(), o.sections.end(), name) != o.sections.end();
+  };
   Logger log(o.log);
   const auto t_all = Clock::now();
   const Dataset& bd = *in.benchmark;
@@ -532,6 +540,10 @@ json run_study(const StudyInputs& in, const StudyOptions& options) {
   out["options"] = {{"quick", o.quick},
                     {"max_train_frames", o.max_train_frames},
                     {"svm_frames_per_activity", o.svm_frames_per_activity},
+                    {"svm_c_grid", o.svm_c_grid},
+                    {"svm_gamma_grid", o.svm_gamma_grid},
+                    {"svm_folds", o.svm_folds},
+                    {"sections", o.sections.empty() ? kSectionNames : o.sections},
                     {"window", o.window},
                     {"kernel", o.ard ? "ard" : "isotropic"},
                     {"hmm_stay", o.hmm_stay},
@@ -548,191 +560,197 @@ json run_study(const StudyInputs& in, const StudyOptions& options) {
   const std::vector<int> all_cols =
       in.layouts.empty() ? std::vector<int>{} : feature_columns(bd, in.layouts[0]);
 
-  // ---- 3.2-3.4 ----
-  struct FoldKey {
-    std::size_t actor;
-    int k;
-  };
-  std::vector<FoldKey> folds;
-  for (std::size_t a = 0; a < actors.size(); ++a) {
-    int nf = folds_for(bd, actors[a], acts);
-    if (o.max_folds > 0) nf = std::min(nf, o.max_folds);
-    for (int k = 0; k < nf; ++k) folds.push_back({a, k});
-  }
-  log("known activity / classification / combined: " + std::to_string(folds.size()) + " folds × " +
-      std::to_string(acts.size()) + " activities (GP + mean pose + 1-NN + ridge per activity, SVM per fold)");
-  std::vector<FoldResult> fold_results(folds.size());
-  std::size_t done = 0;
-  std::mutex done_m;
-  const auto t_folds = Clock::now();
-  detail::parallel_for(folds.size(), o.threads, [&](std::size_t i) {
-    const auto& f = folds[i];
-    fold_results[i] = run_fold(bd, actors[f.actor], f.k, acts, all_cols, o, f.k == 0);
-    std::lock_guard<std::mutex> lock(done_m);
-    ++done;
-    std::ostringstream s;
-    s << "  fold " << done << "/" << folds.size() << " (" << actors[f.actor] << ", take " << f.k + 1 << ") "
-      << "SVM cv " << fold_results[i].svm_cv_accuracy << ", " << seconds_since(t_folds) << " s";
-    log(s.str());
-  });
-  const double folds_seconds = seconds_since(t_folds);
-
-  // Aggregate known activity.
   const auto nch = static_cast<int>(bd.chain_names.size());
   const auto dofs = static_cast<Eigen::Index>(bd.dof_names.size());
-  std::map<std::string, std::vector<Cell>> per_actor;
-  for (const auto& a : actors) {
-    per_actor[a].resize(acts.size());
-    for (auto& c : per_actor[a]) c.init(nch, dofs);
-  }
-  std::vector<Cell> per_activity(acts.size());
-  for (auto& c : per_activity) c.init(nch, dofs);
-  Cell overall;
-  overall.init(nch, dofs);
-  std::map<std::string, Confusion> conf_frame, conf_win, conf_hmm;
-  std::map<std::string, Stats> cw, ch, cf, co, lag;
-  std::map<std::string, std::vector<Stats>> cw_chain;
-  std::map<std::string, Stats> svm_cv, svm_sec;
-  Confusion all_frame(acts.size()), all_win(acts.size()), all_hmm(acts.size());
-  Stats all_cw, all_ch, all_cf, all_co;
-  for (std::size_t i = 0; i < folds.size(); ++i) {
-    const std::string& a = actors[folds[i].actor];
-    const FoldResult& r = fold_results[i];
-    for (std::size_t n = 0; n < acts.size(); ++n) {
-      per_actor[a][n].merge(r.known[n]);
-      per_activity[n].merge(r.known[n]);
-      overall.merge(r.known[n]);
+
+  // ---- 3.2-3.4 ----
+  if (wants("activity")) {
+    struct FoldKey {
+      std::size_t actor;
+      int k;
+    };
+    std::vector<FoldKey> folds;
+    for (std::size_t a = 0; a < actors.size(); ++a) {
+      int nf = folds_for(bd, actors[a], acts);
+      if (o.max_folds > 0) nf = std::min(nf, o.max_folds);
+      for (int k = 0; k < nf; ++k) folds.push_back({a, k});
     }
-    if (!conf_frame.count(a)) {
-      conf_frame.emplace(a, Confusion(acts.size()));
-      conf_win.emplace(a, Confusion(acts.size()));
-      conf_hmm.emplace(a, Confusion(acts.size()));
-      cw_chain[a].assign(static_cast<std::size_t>(nch), Stats{});
+    log("known activity / classification / combined: " + std::to_string(folds.size()) + " folds × " +
+        std::to_string(acts.size()) +
+        " activities (GP + mean pose + 1-NN + ridge per activity, SVM per fold)");
+    std::vector<FoldResult> fold_results(folds.size());
+    std::size_t done = 0;
+    std::mutex done_m;
+    const auto t_folds = Clock::now();
+    detail::parallel_for(folds.size(), o.threads, [&](std::size_t i) {
+      const auto& f = folds[i];
+      fold_results[i] = run_fold(bd, actors[f.actor], f.k, acts, all_cols, o, f.k == 0);
+      std::lock_guard<std::mutex> lock(done_m);
+      ++done;
+      std::ostringstream s;
+      s << "  fold " << done << "/" << folds.size() << " (" << actors[f.actor] << ", take " << f.k + 1 << ") "
+        << "SVM cv " << fold_results[i].svm_cv_accuracy << ", " << seconds_since(t_folds) << " s";
+      log(s.str());
+    });
+    const double folds_seconds = seconds_since(t_folds);
+
+    // Aggregate known activity.
+    std::map<std::string, std::vector<Cell>> per_actor;
+    for (const auto& a : actors) {
+      per_actor[a].resize(acts.size());
+      for (auto& c : per_actor[a]) c.init(nch, dofs);
     }
-    conf_frame.at(a).merge(r.frame);
-    conf_win.at(a).merge(r.window);
-    conf_hmm.at(a).merge(r.hmm);
-    all_frame.merge(r.frame);
-    all_win.merge(r.window);
-    all_hmm.merge(r.hmm);
-    cw[a].merge(r.comb_window);
-    ch[a].merge(r.comb_hmm);
-    cf[a].merge(r.comb_frame);
-    co[a].merge(r.comb_oracle);
-    lag[a].merge(r.lag_frames);
-    all_cw.merge(r.comb_window);
-    all_ch.merge(r.comb_hmm);
-    all_cf.merge(r.comb_frame);
-    all_co.merge(r.comb_oracle);
-    for (int c = 0; c < nch; ++c)
-      cw_chain[a][static_cast<std::size_t>(c)].merge(r.comb_window_chain[static_cast<std::size_t>(c)]);
-    svm_cv[a].add(r.svm_cv_accuracy);
-    svm_sec[a].add(r.svm_seconds);
-  }
-  json known;
-  known["activities"] = acts;
-  known["actors"] = actors;
-  for (const auto& a : actors)
-    for (std::size_t n = 0; n < acts.size(); ++n) known["cells"][a][acts[n]] = cell_json(per_actor[a][n], bd);
-  for (std::size_t n = 0; n < acts.size(); ++n)
-    known["per_activity"][acts[n]] = cell_json(per_activity[n], bd);
-  known["overall"] = cell_json(overall, bd);
-  // Mean of the per-(actor, activity) means: the paper's "mean over activities and actors".
-  {
-    Stats cellmeans[kMethods];
-    Stats ratio;
-    int gp_best = 0, cells = 0;
-    for (const auto& a : actors)
+    std::vector<Cell> per_activity(acts.size());
+    for (auto& c : per_activity) c.init(nch, dofs);
+    Cell overall;
+    overall.init(nch, dofs);
+    std::map<std::string, Confusion> conf_frame, conf_win, conf_hmm;
+    std::map<std::string, Stats> cw, ch, cf, co, lag;
+    std::map<std::string, std::vector<Stats>> cw_chain;
+    std::map<std::string, Stats> svm_cv, svm_sec;
+    Confusion all_frame(acts.size()), all_win(acts.size()), all_hmm(acts.size());
+    Stats all_cw, all_ch, all_cf, all_co;
+    for (std::size_t i = 0; i < folds.size(); ++i) {
+      const std::string& a = actors[folds[i].actor];
+      const FoldResult& r = fold_results[i];
       for (std::size_t n = 0; n < acts.size(); ++n) {
-        const Cell& c = per_actor[a][n];
-        if (!c.method[kGp].count()) continue;
-        ++cells;
-        bool best = true;
-        for (int m = 0; m < kMethods; ++m) {
-          cellmeans[m].add(c.method[m].mean());
-          if (m != kGp && !(c.method[kGp].mean() < c.method[m].mean())) best = false;
-        }
-        ratio.add(c.method[kGp].mean() / c.method[kMeanPose].mean());
-        gp_best += best ? 1 : 0;
+        per_actor[a][n].merge(r.known[n]);
+        per_activity[n].merge(r.known[n]);
+        overall.merge(r.known[n]);
       }
-    json cm;
-    for (int m = 0; m < kMethods; ++m) cm[kMethodNames[m]] = stats_json(cellmeans[m]);
-    known["mean_of_cells"] = cm;
-    known["gp_over_mean_pose_mean"] = num(ratio.mean());
-    known["cells_gp_best"] = gp_best;
-    known["cells"]["count"] = cells;
-  }
-  Eigen::VectorXd dof_mean = overall.dof_frames > 0 ? Eigen::VectorXd(overall.dof_sum / overall.dof_frames)
-                                                    : Eigen::VectorXd::Constant(dofs, kNan);
-  json dof_json = json::object();
-  for (Eigen::Index j = 0; j < dofs; ++j)
-    dof_json[bd.dof_names[static_cast<std::size_t>(j)]] = num(dof_mean(j));
-  known["gp_per_dof"] = dof_json;
-  out["known_activity"] = known;
+      if (!conf_frame.count(a)) {
+        conf_frame.emplace(a, Confusion(acts.size()));
+        conf_win.emplace(a, Confusion(acts.size()));
+        conf_hmm.emplace(a, Confusion(acts.size()));
+        cw_chain[a].assign(static_cast<std::size_t>(nch), Stats{});
+      }
+      conf_frame.at(a).merge(r.frame);
+      conf_win.at(a).merge(r.window);
+      conf_hmm.at(a).merge(r.hmm);
+      all_frame.merge(r.frame);
+      all_win.merge(r.window);
+      all_hmm.merge(r.hmm);
+      cw[a].merge(r.comb_window);
+      ch[a].merge(r.comb_hmm);
+      cf[a].merge(r.comb_frame);
+      co[a].merge(r.comb_oracle);
+      lag[a].merge(r.lag_frames);
+      all_cw.merge(r.comb_window);
+      all_ch.merge(r.comb_hmm);
+      all_cf.merge(r.comb_frame);
+      all_co.merge(r.comb_oracle);
+      for (int c = 0; c < nch; ++c)
+        cw_chain[a][static_cast<std::size_t>(c)].merge(r.comb_window_chain[static_cast<std::size_t>(c)]);
+      svm_cv[a].add(r.svm_cv_accuracy);
+      svm_sec[a].add(r.svm_seconds);
+    }
+    json known;
+    known["activities"] = acts;
+    known["actors"] = actors;
+    for (const auto& a : actors)
+      for (std::size_t n = 0; n < acts.size(); ++n)
+        known["cells"][a][acts[n]] = cell_json(per_actor[a][n], bd);
+    for (std::size_t n = 0; n < acts.size(); ++n)
+      known["per_activity"][acts[n]] = cell_json(per_activity[n], bd);
+    known["overall"] = cell_json(overall, bd);
+    // Mean of the per-(actor, activity) means: the paper's "mean over activities and actors".
+    {
+      Stats cellmeans[kMethods];
+      Stats ratio;
+      int gp_best = 0, cells = 0;
+      for (const auto& a : actors)
+        for (std::size_t n = 0; n < acts.size(); ++n) {
+          const Cell& c = per_actor[a][n];
+          if (!c.method[kGp].count()) continue;
+          ++cells;
+          bool best = true;
+          for (int m = 0; m < kMethods; ++m) {
+            cellmeans[m].add(c.method[m].mean());
+            if (m != kGp && !(c.method[kGp].mean() < c.method[m].mean())) best = false;
+          }
+          ratio.add(c.method[kGp].mean() / c.method[kMeanPose].mean());
+          gp_best += best ? 1 : 0;
+        }
+      json cm;
+      for (int m = 0; m < kMethods; ++m) cm[kMethodNames[m]] = stats_json(cellmeans[m]);
+      known["mean_of_cells"] = cm;
+      known["gp_over_mean_pose_mean"] = num(ratio.mean());
+      known["cells_gp_best"] = gp_best;
+      known["cells"]["count"] = cells;
+    }
+    Eigen::VectorXd dof_mean = overall.dof_frames > 0 ? Eigen::VectorXd(overall.dof_sum / overall.dof_frames)
+                                                      : Eigen::VectorXd::Constant(dofs, kNan);
+    json dof_json = json::object();
+    for (Eigen::Index j = 0; j < dofs; ++j)
+      dof_json[bd.dof_names[static_cast<std::size_t>(j)]] = num(dof_mean(j));
+    known["gp_per_dof"] = dof_json;
+    out["known_activity"] = known;
 
-  json cls;
-  cls["activities"] = acts;
-  cls["frame_svm"] = confusion_json(all_frame, acts);
-  cls["window"] = confusion_json(all_win, acts);
-  cls["hmm"] = confusion_json(all_hmm, acts);
-  for (const auto& a : actors) {
-    cls["per_actor"][a]["frame_svm"] = confusion_json(conf_frame.at(a), acts);
-    cls["per_actor"][a]["svm_cv_accuracy"] = num(svm_cv[a].mean());
-    cls["per_actor"][a]["svm_train_seconds"] = num(svm_sec[a].mean());
-  }
-  out["classification"] = cls;
+    json cls;
+    cls["activities"] = acts;
+    cls["frame_svm"] = confusion_json(all_frame, acts);
+    cls["window"] = confusion_json(all_win, acts);
+    cls["hmm"] = confusion_json(all_hmm, acts);
+    for (const auto& a : actors) {
+      cls["per_actor"][a]["frame_svm"] = confusion_json(conf_frame.at(a), acts);
+      cls["per_actor"][a]["svm_cv_accuracy"] = num(svm_cv[a].mean());
+      cls["per_actor"][a]["svm_train_seconds"] = num(svm_sec[a].mean());
+    }
+    out["classification"] = cls;
 
-  json comb;
-  for (const auto& a : actors) {
-    json j;
-    j["frames_correct"] = {{"frame_svm", num(conf_frame.at(a).accuracy())},
-                           {"window", num(conf_win.at(a).accuracy())},
-                           {"hmm", num(conf_hmm.at(a).accuracy())}};
-    j["error"] = {{"window", stats_json(cw[a])},
-                  {"hmm", stats_json(ch[a])},
-                  {"frame_svm", stats_json(cf[a])},
-                  {"oracle", stats_json(co[a])}};
-    json chj = json::object();
-    for (int c = 0; c < nch; ++c)
-      chj[bd.chain_names[static_cast<std::size_t>(c)]] = stats_json(cw_chain[a][static_cast<std::size_t>(c)]);
-    j["window_chains"] = chj;
-    j["window_lag_frames"] = stats_json(lag[a]);
-    comb["per_actor"][a] = j;
+    json comb;
+    for (const auto& a : actors) {
+      json j;
+      j["frames_correct"] = {{"frame_svm", num(conf_frame.at(a).accuracy())},
+                             {"window", num(conf_win.at(a).accuracy())},
+                             {"hmm", num(conf_hmm.at(a).accuracy())}};
+      j["error"] = {{"window", stats_json(cw[a])},
+                    {"hmm", stats_json(ch[a])},
+                    {"frame_svm", stats_json(cf[a])},
+                    {"oracle", stats_json(co[a])}};
+      json chj = json::object();
+      for (int c = 0; c < nch; ++c)
+        chj[bd.chain_names[static_cast<std::size_t>(c)]] =
+            stats_json(cw_chain[a][static_cast<std::size_t>(c)]);
+      j["window_chains"] = chj;
+      j["window_lag_frames"] = stats_json(lag[a]);
+      comb["per_actor"][a] = j;
+    }
+    comb["overall"] = {{"frames_correct",
+                        {{"frame_svm", num(all_frame.accuracy())},
+                         {"window", num(all_win.accuracy())},
+                         {"hmm", num(all_hmm.accuracy())}}},
+                       {"error",
+                        {{"window", stats_json(all_cw)},
+                         {"hmm", stats_json(all_ch)},
+                         {"frame_svm", stats_json(all_cf)},
+                         {"oracle", stats_json(all_co)}}}};
+    for (std::size_t i = 0; i < folds.size(); ++i) {
+      if (!fold_results[i].has_trace) continue;
+      const SequenceTrace& t = fold_results[i].trace;
+      json tj;
+      tj["actor"] = actors[folds[i].actor];
+      tj["frame_rate"] = t.frame_rate;
+      tj["truth"] = t.truth;
+      tj["frame_class"] = t.frame_class;
+      tj["window_weights"] = matrix_json(t.window_weights);
+      tj["hmm_weights"] = matrix_json(t.hmm_weights);
+      tj["error_window"] = vector_json(t.error_window);
+      tj["error_oracle"] = vector_json(t.error_oracle);
+      tj["take"] = t.take_name;
+      tj["dof_names"] = t.dof_names;
+      tj["dof_truth_deg"] = matrix_json(t.dof_truth);
+      tj["dof_pred_deg"] = matrix_json(t.dof_pred);
+      tj["take_error"] = vector_json(t.take_error);
+      comb["traces"].push_back(tj);
+    }
+    out["combined"] = comb;
+    out["timing"]["folds_seconds"] = folds_seconds;
+    log("  3.2-3.4 done in " + std::to_string(folds_seconds) + " s");
   }
-  comb["overall"] = {{"frames_correct",
-                      {{"frame_svm", num(all_frame.accuracy())},
-                       {"window", num(all_win.accuracy())},
-                       {"hmm", num(all_hmm.accuracy())}}},
-                     {"error",
-                      {{"window", stats_json(all_cw)},
-                       {"hmm", stats_json(all_ch)},
-                       {"frame_svm", stats_json(all_cf)},
-                       {"oracle", stats_json(all_co)}}}};
-  for (std::size_t i = 0; i < folds.size(); ++i) {
-    if (!fold_results[i].has_trace) continue;
-    const SequenceTrace& t = fold_results[i].trace;
-    json tj;
-    tj["actor"] = actors[folds[i].actor];
-    tj["frame_rate"] = t.frame_rate;
-    tj["truth"] = t.truth;
-    tj["frame_class"] = t.frame_class;
-    tj["window_weights"] = matrix_json(t.window_weights);
-    tj["hmm_weights"] = matrix_json(t.hmm_weights);
-    tj["error_window"] = vector_json(t.error_window);
-    tj["error_oracle"] = vector_json(t.error_oracle);
-    tj["take"] = t.take_name;
-    tj["dof_names"] = t.dof_names;
-    tj["dof_truth_deg"] = matrix_json(t.dof_truth);
-    tj["dof_pred_deg"] = matrix_json(t.dof_pred);
-    tj["take_error"] = vector_json(t.take_error);
-    comb["traces"].push_back(tj);
-  }
-  out["combined"] = comb;
-  out["timing"]["folds_seconds"] = folds_seconds;
-  log("  3.2-3.4 done in " + std::to_string(folds_seconds) + " s");
 
   // ---- 3.5 sensors: walking with 4/3/2 sensors -------------------------------------------------
-  {
+  if (wants("sensors")) {
     const auto t0 = Clock::now();
     std::vector<SimpleTask> tasks;
     auto add_dataset = [&](const Dataset& d, const std::string& tag, const std::vector<std::string>& who,
@@ -759,14 +777,21 @@ json run_study(const StudyInputs& in, const StudyOptions& options) {
     detail::parallel_for(tasks.size(), o.threads,
                          [&](std::size_t i) { res[i] = run_simple(tasks[i], o, true); });
     std::map<std::string, Cell> agg;
+    std::map<std::string, json> per_take;  // key -> [{take, frames, gp, ridge}]: which takes are hard
     std::vector<std::string> order;
     for (std::size_t i = 0; i < tasks.size(); ++i) {
       if (!agg.count(tasks[i].key)) {
         agg[tasks[i].key].init(static_cast<int>(tasks[i].d->chain_names.size()),
                                static_cast<Eigen::Index>(tasks[i].d->dof_names.size()));
         order.push_back(tasks[i].key);
+        per_take[tasks[i].key] = json::array();
       }
       agg[tasks[i].key].merge(res[i].cell);
+      const Cell& c = res[i].cell;
+      per_take[tasks[i].key].push_back({{"take", res[i].take},
+                                        {"frames", c.method[kGp].count()},
+                                        {"gp", num(c.method[kGp].mean())},
+                                        {"ridge", num(c.method[kRidge].mean())}});
     }
     json sj = json::array();
     for (const auto& key : order) {
@@ -777,6 +802,7 @@ json run_study(const StudyInputs& in, const StudyOptions& options) {
       j["dataset"] = ds;
       j["actor"] = key.substr(p1 + 1, p2 - p1 - 1);
       j["sensors"] = key.substr(p2 + 1);
+      j["per_take"] = per_take[key];
       sj.push_back(j);
     }
     out["sensors"] = sj;
@@ -784,7 +810,7 @@ json run_study(const StudyInputs& in, const StudyOptions& options) {
   }
 
   // ---- 3.5 training size ------------------------------------------------------------------------
-  {
+  if (wants("training-size")) {
     const auto t0 = Clock::now();
     std::vector<SimpleTask> tasks;
     std::vector<int> sizes = o.training_sizes;
@@ -833,7 +859,7 @@ json run_study(const StudyInputs& in, const StudyOptions& options) {
   }
 
   // ---- chronological split ------------------------------------------------------------------------
-  {
+  if (wants("chronological")) {
     const auto t0 = Clock::now();
     struct ChronoTask {
       std::string actor, activity;
@@ -842,11 +868,17 @@ json run_study(const StudyInputs& in, const StudyOptions& options) {
     for (const auto& a : actors)
       for (const auto& act : acts) tasks.push_back({a, act});
     log("chronological split: " + std::to_string(tasks.size()) + " GP fits");
-    std::vector<Cell> res(tasks.size());
-    std::vector<Cell> loo_same(tasks.size());
+    // Beside the chronological GP: the same split with the ARD kernel, and leave-one-take-out within the
+    // first takes only (the same amount of training data without the later session): the gap between
+    // that and the chronological error is drift across takes, the rest is less training data.
+    std::vector<Cell> res(tasks.size()), res_ard(tasks.size()), loo_first(tasks.size());
+    StudyOptions o_ard = o;
+    o_ard.ard = true;
     detail::parallel_for(tasks.size(), o.threads, [&](std::size_t i) {
       Cell& c = res[i];
       c.init(nch, dofs);
+      res_ard[i].init(nch, dofs);
+      loo_first[i].init(nch, dofs);
       const auto ids = bd.takes_of(tasks[i].actor, tasks[i].activity);
       const auto ntrain = static_cast<std::size_t>(
           std::min<int>(o.chronological_train_takes, static_cast<int>(ids.size()) - 1));
@@ -862,19 +894,42 @@ json run_study(const StudyInputs& in, const StudyOptions& options) {
           add_errors(c, m, mp.pred[m][t], bd.takes[static_cast<std::size_t>(ids[ntrain + t])].y, bd);
       c.gp_seconds.add(mp.gp_seconds);
       c.train_frames.add(static_cast<double>(mp.train_frames));
+      const MethodPredictions ma = fit_all(tasks[i].activity, tr, tests, o_ard, false);
+      for (std::size_t t = 0; t < tests.size(); ++t)
+        add_errors(res_ard[i], kGp, ma.pred[kGp][t], bd.takes[static_cast<std::size_t>(ids[ntrain + t])].y,
+                   bd);
+      if (train.size() < 2) return;
+      for (std::size_t k = 0; k < train.size(); ++k) {
+        std::vector<int> rest;
+        for (std::size_t j = 0; j < train.size(); ++j)
+          if (j != k) rest.push_back(train[j]);
+        const Take& test = bd.takes[static_cast<std::size_t>(train[k])];
+        const MethodPredictions ml =
+            fit_all(tasks[i].activity, gather(bd, rest, all_cols, o.max_train_frames),
+                    {take_x(test, all_cols)}, o, false);
+        add_errors(loo_first[i], kGp, ml.pred[kGp][0], test.y, bd);
+      }
     });
     json cj;
     Cell all;
     all.init(nch, dofs);
     Stats cell_means[kMethods];
+    Stats ard_means, loo_first_means;
     for (std::size_t i = 0; i < tasks.size(); ++i) {
-      cj["cells"][tasks[i].actor][tasks[i].activity] = cell_json(res[i], bd);
+      json& cell = cj["cells"][tasks[i].actor][tasks[i].activity];
+      cell = cell_json(res[i], bd);
+      cell["gp_ard"] = stats_json(res_ard[i].method[kGp]);
+      cell["gp_loo_first_takes"] = stats_json(loo_first[i].method[kGp]);
       all.merge(res[i]);
       for (int m = 0; m < kMethods; ++m) cell_means[m].add(res[i].method[m].mean());
+      if (res_ard[i].method[kGp].count()) ard_means.add(res_ard[i].method[kGp].mean());
+      if (loo_first[i].method[kGp].count()) loo_first_means.add(loo_first[i].method[kGp].mean());
     }
     cj["overall"] = cell_json(all, bd);
     json cm;
     for (int m = 0; m < kMethods; ++m) cm[kMethodNames[m]] = stats_json(cell_means[m]);
+    cm["gp_ard"] = stats_json(ard_means);
+    cm["gp_loo_first_takes"] = stats_json(loo_first_means);
     cj["mean_of_cells"] = cm;
     cj["train_takes"] = o.chronological_train_takes;
     out["chronological"] = cj;

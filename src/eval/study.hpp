@@ -25,20 +25,33 @@
 #include <vector>
 
 #include "eval/eval_data.hpp"
+#include "eval/person_trainer.hpp"
 
 namespace imupose::eval {
+
+/// The study's experiments, as named by poseeval --sections: "activity" = 3.2-3.4 (known activity,
+/// classification, combined sequences: one set of folds), "sensors" and "training-size" = 3.5,
+/// "chronological" = the chronological split.
+inline const std::vector<std::string> kSectionNames{"activity", "sensors", "training-size", "chronological"};
 
 struct StudyOptions {
   bool quick = false;          ///< CI subset: one actor, few folds, fewer sizes
   unsigned threads = 0;        ///< 0: hardware concurrency
   int max_train_frames = 400;  ///< GP/baseline training frames per activity (even subsample)
-  int svm_frames_per_activity = 150;
+  /// SVM training frames per activity, (C, γ) grid and CV folds: posetrain's defaults, so the study
+  /// measures the classifier the product ships (PersonTrainOptions).
+  int svm_frames_per_activity = PersonTrainOptions{}.svm_frames_per_activity;
+  std::vector<double> svm_c_grid = PersonTrainOptions{}.svm_c_grid;
+  std::vector<double> svm_gamma_grid = PersonTrainOptions{}.svm_gamma_grid;
+  int svm_folds = PersonTrainOptions{}.svm_folds;
   int window = 15;         ///< histogram length (frames), Eq. 7
   bool ard = false;        ///< ARD kernel instead of the paper's isotropic one
   double hmm_stay = 0.98;  ///< HMM self-transition probability
   int chronological_train_takes = 10;
   std::vector<int> training_sizes{25, 50, 100, 200, 400, 800};
   int max_folds = 0;  ///< limit the LOO folds per actor (0: all); quick sets 3
+  /// Experiments to run (kSectionNames); empty: all of them.
+  std::vector<std::string> sections;
   /// Progress lines (stderr in poseeval); called from worker threads, serialised by the study.
   std::function<void(const std::string&)> log;
 };

@@ -2,6 +2,7 @@
 
 #include <imupose/error.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -195,6 +196,21 @@ std::string sensors_section(const json& s) {
     t.add_row(row);
   }
   md << t.str() << "\n![error vs sensors](sensors.svg)\n\n";
+  // Per held-out take of the per-person walking data (all sensors of the first layout): a leave-one-out
+  // mean hides whether one unusual take (another walking style) or every take is hard.
+  const std::string bench = s.at("/dataset/benchmark"_json_pointer).get<std::string>();
+  rp::MarkdownTable pt({"dataset", "person", "held-out take", "frames", "GP [°]", "ridge [°]"},
+                       std::vector<rp::Align>(6, rp::Align::kRight));
+  std::string first_layout;
+  for (const auto& r : s.at("sensors")) {
+    if (first_layout.empty()) first_layout = r.value("sensors", "");
+    if (r.value("dataset", "") == bench || r.value("sensors", "") != first_layout || !r.contains("per_take"))
+      continue;
+    for (const auto& k : r.at("per_take"))
+      pt.add_row({r.value("dataset", ""), r.value("actor", ""), k.value("take", ""),
+                  std::to_string(k.value("frames", 0)), rp::fmt(d(k, "/gp"), 2), rp::fmt(d(k, "/ridge"), 2)});
+  }
+  if (pt.rows() > 0) md << "Per held-out take (" << first_layout << " sensors):\n\n" << pt.str() << "\n";
   return md.str();
 }
 
@@ -217,8 +233,19 @@ std::string chrono_section(const json& s) {
   const json& c = s.at("chronological");
   md << "## Chronological split (train on the first " << c.value("train_takes", 0)
      << " takes, test on the later ones)\n\n";
-  const auto acts = strings(s.at("/known_activity/activities"_json_pointer));
-  const auto actors = strings(s.at("/known_activity/actors"_json_pointer));
+  // Actors and activities in the dataset's order, or from the cells when the known-activity section
+  // did not run (poseeval --sections).
+  std::vector<std::string> actors, acts;
+  if (s.contains("known_activity")) {
+    acts = strings(s.at("/known_activity/activities"_json_pointer));
+    actors = strings(s.at("/known_activity/actors"_json_pointer));
+  } else {
+    for (auto a = c.at("cells").begin(); a != c.at("cells").end(); ++a) {
+      actors.push_back(a.key());
+      for (auto t = a->begin(); t != a->end(); ++t)
+        if (std::find(acts.begin(), acts.end(), t.key()) == acts.end()) acts.push_back(t.key());
+    }
+  }
   std::vector<std::string> head{"activity"};
   for (const auto& a : actors) head.push_back(a + " GP [°]");
   head.insert(head.end(), {"LOO GP (all takes) [°]"});
@@ -235,7 +262,27 @@ std::string chrono_section(const json& s) {
   for (const char* meth : {"gp", "mean_pose", "nn", "ridge"})
     m.add_row({meth, rp::fmt(d(c, std::string("/mean_of_cells/") + meth + "/mean"), 2),
                rp::fmt(d(s, std::string("/known_activity/mean_of_cells/") + meth + "/mean"), 2)});
+  m.add_row({"gp, ARD kernel", rp::fmt(d(c, "/mean_of_cells/gp_ard/mean"), 2), "–"});
   md << m.str() << "\n";
+  const double chrono = d(c, "/mean_of_cells/gp/mean");
+  const double first = d(c, "/mean_of_cells/gp_loo_first_takes/mean");
+  const double loo = d(s, "/known_activity/mean_of_cells/gp/mean");
+  md << "Where the difference comes from: leave-one-take-out *within the first " << c.value("train_takes", 0)
+     << " takes* (as much training data as the chronological split, none of the later takes) gives "
+     << rp::fmt(first, 2) << "°";
+  if (std::isfinite(loo)) {
+    md << ", against " << rp::fmt(loo, 2) << "° over all takes: ";
+    if (std::abs(first - loo) < 0.05)
+      md << "fewer training takes make no measurable difference";
+    else
+      md << "fewer training takes account for " << rp::fmt(first - loo, 2) << "°";
+  }
+  md << "; the later takes' drift away from the earlier ones for " << rp::fmt(chrono - first, 2)
+     << "° (chronological " << rp::fmt(chrono, 2) << "°). One length-scale per input (ARD kernel) gives "
+     << rp::fmt(d(c, "/mean_of_cells/gp_ard/mean"), 2) << "° on the chronological split. Mounting "
+     << "calibration cannot close this part here (the virtual sensors have no mounting error; the drift is "
+     << "in the posture itself); training takes that span the session, or several sessions, do: the "
+     << "leave-one-out error over all takes is what interleaved training data reaches.\n\n";
   return md.str();
 }
 
@@ -455,8 +502,12 @@ std::string study_markdown(const json& s) {
      << "the data README). The reference numbers are those of a reference implementation of the paper's "
      << "method on exactly this data, quoted in the issue (1° white noise); the paper's own numbers are on "
      << "different data.\n\n";
-  md << known_section(s) << classification_section(s) << combined_section(s) << sensors_section(s)
-     << training_size_section(s) << chrono_section(s);
+  // Sections run with poseeval --sections only; the others are absent from the JSON.
+  if (s.contains("known_activity"))
+    md << known_section(s) << classification_section(s) << combined_section(s);
+  if (s.contains("sensors")) md << sensors_section(s);
+  if (s.contains("training_size")) md << training_size_section(s);
+  if (s.contains("chronological")) md << chrono_section(s);
   return md.str();
 }
 
@@ -473,13 +524,15 @@ std::vector<std::string> write_study_report(const json& s, const std::string& ou
     written.push_back(p);
   };
   put("report.json", s.dump(1) + "\n");
-  put("known_activity.svg", plot_known(s));
-  put("confusion.svg", plot_confusion(s));
-  put("window_weights.svg", plot_window(s));
-  put("window_error.svg", plot_window_error(s));
-  put("traces.svg", plot_traces(s));
-  put("sensors.svg", plot_sensors(s));
-  put("training_size.svg", plot_training_size(s));
+  if (s.contains("known_activity")) {
+    put("known_activity.svg", plot_known(s));
+    put("confusion.svg", plot_confusion(s));
+    put("window_weights.svg", plot_window(s));
+    put("window_error.svg", plot_window_error(s));
+    put("traces.svg", plot_traces(s));
+  }
+  if (s.contains("sensors")) put("sensors.svg", plot_sensors(s));
+  if (s.contains("training_size")) put("training_size.svg", plot_training_size(s));
   put("report.md", study_markdown(s));
   return written;
 }

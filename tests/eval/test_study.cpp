@@ -62,7 +62,8 @@ ev::Dataset synthetic(unsigned seed) {
 }  // namespace
 
 TEST(ActivityWeights, HistogramIsCausalAndNormalised) {
-  const auto w = ev::window_weights({0, 0, 1, 1, 1, 2}, 3, 3);
+  const ev::SequenceWeights sw = ev::window_weights({0, 0, 1, 1, 1, 2}, 3, 3);
+  const Eigen::MatrixXd& w = sw.weights;
   ASSERT_EQ(w.rows(), 6);
   EXPECT_DOUBLE_EQ(w(0, 0), 1.0);
   EXPECT_DOUBLE_EQ(w(2, 0), 2.0 / 3);
@@ -70,9 +71,16 @@ TEST(ActivityWeights, HistogramIsCausalAndNormalised) {
   EXPECT_DOUBLE_EQ(w(4, 1), 1.0);
   EXPECT_DOUBLE_EQ(w(5, 2), 1.0 / 3);
   for (int r = 0; r < 6; ++r) EXPECT_NEAR(w.row(r).sum(), 1.0, 1e-12);
+  // Frame 3 holds {0, 1, 1}: class 1 by majority. The product's tie rule: in {0, 1} (window 15) frame 1
+  // ties 1:1 and goes to the newest frame's class, not to the lowest index.
+  EXPECT_EQ(sw.argmax, (std::vector<int>{0, 0, 0, 1, 1, 1}));
+  EXPECT_EQ(ev::window_weights({0, 1}, 2, 15).argmax, (std::vector<int>{0, 1}));
+  EXPECT_THROW(ev::window_weights({0, 3}, 3, 3), imupose::InvalidArgument);
   Eigen::MatrixXd p(3, 2);
   p << 0.9, 0.1, 0.9, 0.1, 0.1, 0.9;
-  const auto h = ev::hmm_weights(p, 0.98);
+  const ev::SequenceWeights sh = ev::hmm_weights(p, 0.98);
+  const Eigen::MatrixXd& h = sh.weights;
+  EXPECT_EQ(sh.argmax, (std::vector<int>{0, 0, 0}));
   EXPECT_GT(h(1, 0), h(0, 0));  // evidence accumulates
   EXPECT_GT(h(2, 0), 0.5);      // one contrary frame does not flip a sticky filter
   for (int r = 0; r < 3; ++r) EXPECT_NEAR(h.row(r).sum(), 1.0, 1e-12);
@@ -133,6 +141,17 @@ TEST(Study, SyntheticEndToEnd) {
   EXPECT_EQ(r.at("sensors").size(), 4u);
   EXPECT_EQ(r.at("training_size").size(), 4u);
   EXPECT_TRUE(r.at("/chronological/overall/gp/mean"_json_pointer).is_number());
+  // The chronological split's decomposition: ARD and leave-one-out within the first takes are numbers.
+  EXPECT_TRUE(r.at("/chronological/mean_of_cells/gp_ard/mean"_json_pointer).is_number());
+  EXPECT_TRUE(r.at("/chronological/mean_of_cells/gp_loo_first_takes/mean"_json_pointer).is_number());
+  // Sensors: one per-take row per held-out take (4 walk takes of 40..55 frames), frames adding up.
+  for (const auto& row : r.at("sensors")) {
+    ASSERT_EQ(row.at("per_take").size(), 4u);
+    int frames = 0;
+    for (const auto& t : row.at("per_take")) frames += t.at("frames").get<int>();
+    EXPECT_EQ(frames, 40 + 45 + 50 + 55);
+    EXPECT_EQ(row.at("/gp/frames"_json_pointer).get<int>(), frames);
+  }
 
   const auto dir = std::filesystem::temp_directory_path() / ("imupose_study_" + std::to_string(::getpid()));
   const auto files = ev::write_study_report(r, dir.string());
@@ -156,4 +175,31 @@ TEST(Study, SyntheticEndToEnd) {
     }
   }
   std::filesystem::remove_all(dir);
+}
+
+TEST(Study, SectionsRunOnlyWhatIsAsked) {
+  const ev::Dataset d = synthetic(3);
+  ev::StudyInputs in;
+  in.benchmark = &d;
+  in.walking_activity = "walk";
+  in.layouts = {{"left_wrist", "right_shin"}, {"left_wrist"}};
+  in.layout_names = {"2", "1"};
+  ev::StudyOptions o;
+  o.threads = 2;
+  o.max_train_frames = 60;
+  o.chronological_train_takes = 2;
+  o.sections = {"sensors", "chronological"};
+  const nlohmann::json r = ev::run_study(in, o);
+  EXPECT_FALSE(r.contains("known_activity"));
+  EXPECT_FALSE(r.contains("training_size"));
+  EXPECT_EQ(r.at("sensors").size(), 4u);
+  EXPECT_TRUE(r.at("/chronological/overall/gp/mean"_json_pointer).is_number());
+  EXPECT_EQ(r.at("/options/sections"_json_pointer), nlohmann::json({"sensors", "chronological"}));
+  const std::string md = ev::study_markdown(r);
+  EXPECT_EQ(md.find("## 3.2 Known activity"), std::string::npos);
+  EXPECT_NE(md.find("## 3.5 Number of sensors"), std::string::npos);
+  EXPECT_NE(md.find("## Chronological split"), std::string::npos);
+  EXPECT_NE(md.find(" walk |"), std::string::npos);  // chronological rows from its own cells
+  o.sections = {"sensor"};
+  EXPECT_THROW(ev::run_study(in, o), imupose::InvalidArgument);
 }
