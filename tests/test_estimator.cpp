@@ -177,6 +177,25 @@ TEST(Estimator, VarianceIsTheWeightedGpVariance) {
   }
 }
 
+TEST(Estimator, VarianceCanBeSwitchedOffAndOnBetweenFrames) {
+  const Fixture f = make_fixture(false);
+  EstimatorOptions opt;
+  opt.variance = true;
+  Estimator on(f.gps, f.svm, WindowSettings{}, opt);
+  Estimator toggled(f.gps, f.svm, WindowSettings{}, opt);
+  const Eigen::MatrixXd xs = stream(f, 12);
+  for (Eigen::Index t = 0; t < xs.rows(); ++t) {
+    const bool want = t % 3 != 1;
+    toggled.set_variance(want);
+    EXPECT_EQ(toggled.options().variance, want);
+    ASSERT_TRUE(on.update(xs.row(t).transpose()));
+    ASSERT_TRUE(toggled.update(xs.row(t).transpose()));
+    // The pose never depends on the switch; the variance is the full one or exactly 0.
+    EXPECT_EQ(toggled.mean(), on.mean());
+    EXPECT_EQ(toggled.variance(), want ? on.variance() : 0.0);
+  }
+}
+
 TEST(Estimator, UpdateIsAllocationFree) {
   const Fixture f = make_fixture(true);
   EstimatorOptions opt;

@@ -192,6 +192,13 @@ class Estimator {
   [[nodiscard]] const WindowSettings& settings() const noexcept { return settings_; }
   [[nodiscard]] const std::vector<GpModel>& activities() const noexcept { return gps_; }
   [[nodiscard]] const std::optional<SvmModel>& classifier() const noexcept { return svm_; }
+  [[nodiscard]] const EstimatorOptions& options() const noexcept { return options_; }
+  /// Turns the per-frame variance on or off from the next update() (off: variance() reads 0 and the
+  /// O(M^2) solve per GP is skipped). Allocation-free; the scratch already fits.
+  void set_variance(bool on) noexcept {
+    options_.variance = on;
+    if (!on) variance_ = 0.0;
+  }
 
   /// Restarts the window/HMM (new stream or sequence); outputs are zeroed.
   void reset() noexcept {

@@ -186,8 +186,9 @@ ServerConfig parse_server_config(const std::string& yaml, const std::string& pat
   const Reader r{path};
   const cv::FileNode root = fs.root();
   if (!root.isMap()) fail(path, "(top level)", "expected a map of keys");
-  r.check_keys(root, "",
-               {"model", "sites", "sensors", "output", "lcm", "timeouts", "calibration", "log_level"});
+  r.check_keys(
+      root, "",
+      {"model", "sites", "sensors", "output", "lcm", "timeouts", "calibration", "latency", "log_level"});
 
   ServerConfig c;
   c.path = path;
@@ -304,6 +305,16 @@ ServerConfig parse_server_config(const std::string& yaml, const std::string& pat
     c.lcm.calibrate_channel =
         r.string(lcm, "calibrate_channel", "lcm.calibrate_channel", c.lcm.calibrate_channel);
     if (c.lcm.pose_channel.empty()) fail(path, "lcm.pose_channel", "empty, expected a channel name");
+  }
+
+  const cv::FileNode lat = root["latency"];
+  if (!lat.isNone()) {
+    if (!lat.isMap()) fail(path, "latency", "found " + node_kind(lat) + ", expected a map");
+    r.check_keys(lat, "latency", {"cpu_dma_latency_us"});
+    const double us =
+        r.number(lat, "cpu_dma_latency_us", "latency.cpu_dma_latency_us", -1.0, -1.0, 2000000.0);
+    if (us != std::floor(us)) fail(path, "latency.cpu_dma_latency_us", "not a whole number of microseconds");
+    c.latency.cpu_dma_latency_us = static_cast<int>(us);
   }
 
   const cv::FileNode to = root["timeouts"];

@@ -65,6 +65,13 @@ struct CalibrationConfig {
   std::map<std::string, std::vector<double>> reference_ypr;
 };
 
+/// Linux PM QoS: while poseserver runs it holds a request on /dev/cpu_dma_latency that caps how long a
+/// CPU may take to leave an idle state. Idle exit is most of a packet's wake-up time on many machines
+/// (deep C-states; VMs that halt their vCPUs), at the price of power: the CPUs idle in shallower states.
+struct LatencyConfig {
+  int cpu_dma_latency_us = -1;  ///< -1: no request (the default); 0..2000000: the cap in µs
+};
+
 struct ServerConfig {
   std::string path;                ///< the config file itself
   std::string model_path;          ///< resolved
@@ -74,6 +81,7 @@ struct ServerConfig {
   LcmConfig lcm;
   TimeoutConfig timeouts;
   CalibrationConfig calibration;
+  LatencyConfig latency;
   std::string log_level = "info";
 
   /// Index of a site name, -1 when unknown.

@@ -21,25 +21,26 @@ class ModelEstimator final : public FrameEstimator {
   ModelEstimator(Model model, ModelInfo info, const EstimatorOptions& options)
       : info_(std::move(info)),
         est_(std::move(model.activities), std::move(model.classifier),
-             model.window.value_or(WindowSettings{}), options),
-        variance_(options.variance) {}
+             model.window.value_or(WindowSettings{}), options) {}
 
   const ModelInfo& info() const noexcept override { return info_; }
   void reset() noexcept override { est_.reset(); }
   bool update(const Eigen::Ref<const Eigen::VectorXd>& x, PoseOutput& out) noexcept override {
     if (!est_.update(x)) return false;
     out.mean = est_.mean();  // same size: a copy, no allocation
-    out.variance(0) = variance_ ? est_.variance() : 0.0;
+    out.variance(0) = est_.variance();
     out.activity_weights = est_.weights();
     out.frame_class = static_cast<int>(est_.frame_class());
     out.window_class = static_cast<int>(est_.window_class());
     return true;
   }
 
+  // output.variance: false must save the O(M^2) solve per active GP, not just hide its result.
+  void set_compute_variance(bool on) override { est_.set_variance(on); }
+
  private:
   ModelInfo info_;
   Estimator est_;
-  bool variance_;
 };
 
 std::vector<std::uint8_t> read_bytes(const std::string& path) {

@@ -24,6 +24,7 @@
 
 #include "imupose/error.hpp"
 #include "server/calibration.hpp"
+#include "server/cpu_latency.hpp"
 #include "server/frame_assembler.hpp"
 #include "server/sensor_factory.hpp"
 
@@ -115,6 +116,7 @@ struct Runtime {
   std::vector<SiteSample> samples;
   std::vector<pollfd> fds;
   std::vector<int> fd_slot;
+  std::vector<char> slot_ready;  // per slot: poll() reported its fd (or it has none): read it this round
 
   Runtime(ServerConfig c, std::unique_ptr<FrameEstimator> e)
       : cfg(std::move(c)),
@@ -176,6 +178,7 @@ struct Server::Impl {
   bool last_unusable = false;
   std::uint64_t frames_at_status = 0;
   double frame_rate = 0.0;
+  CpuLatencyRequest cpu_latency;  // latency.cpu_dma_latency_us, held while the daemon runs
 
   Impl(const std::string& path, ServerOptions o) : opt(std::move(o)), config_path(path) {
     if (!opt.loader) throw InvalidArgument("Server: no estimator loader");
@@ -224,6 +227,7 @@ struct Server::Impl {
       r->calibrate_sub = r->lcm->subscribe(r->cfg.lcm.calibrate_channel, &Impl::on_calibrate, this);
     r->fds.reserve(r->slots.size() + 4);
     r->fd_slot.reserve(r->slots.size() + 4);
+    r->slot_ready.assign(r->slots.size(), 0);
     return r;
   }
 
@@ -249,7 +253,26 @@ struct Server::Impl {
     if (r.calibration.calibrated()) log->info("calibration_loaded file={}", r.cfg.calibration.file);
   }
 
+  // Holds, changes or withdraws the PM QoS request of latency.cpu_dma_latency_us (start and reload). A
+  // failure (no permission: see deploy/99-imupose.rules) is logged and the daemon runs without it.
+  void apply_cpu_latency(const Runtime& r) {
+    const int want = r.cfg.latency.cpu_dma_latency_us;
+    if (want == cpu_latency.value_us() && (want < 0 || cpu_latency.held())) return;
+    if (want < 0) {
+      cpu_latency.release();
+      log->info("cpu_latency_released");
+      return;
+    }
+    std::string error;
+    if (cpu_latency.acquire(opt.cpu_latency_path, want, error))
+      log->info("cpu_latency_request max_us={} path={}", want, opt.cpu_latency_path);
+    else
+      log->warn("cpu_latency_request_failed max_us={} path={} error=\"{}\" running_without=1", want,
+                opt.cpu_latency_path, error);
+  }
+
   void open_all(Runtime& r) {
+    apply_cpu_latency(r);
     const std::int64_t now = opt.clock->now_us();
     for (auto& s : r.slots) try_open(r, s, now);
     period_us = std::max<std::int64_t>(1, std::llround(1e6 / r.cfg.output.rate_hz));
@@ -546,14 +569,20 @@ struct Server::Impl {
     bool lcm_ready = false;
     bool sig_ready = false;
     bool req_ready = false;
+    // Sources without fd (replay, hid) are read every round; fd sources only when poll() reported them
+    // (data, hang-up or error): at 4 sensors a frame wakes the loop up to four times, and reading every
+    // fd each time would triple the read() calls for nothing.
+    for (std::size_t i = 0; i < r.slots.size(); ++i) r.slot_ready[i] = r.slots[i].source->fd() < 0 ? 1 : 0;
     for (std::size_t k = 0; k < r.fds.size() && n > 0; ++k) {
       if (r.fds[k].revents == 0) continue;
       if (r.fd_slot[k] == -1) sig_ready = true;
       if (r.fd_slot[k] == -2) req_ready = true;
       if (r.fd_slot[k] == -3) lcm_ready = true;
+      if (r.fd_slot[k] >= 0) r.slot_ready[static_cast<std::size_t>(r.fd_slot[k])] = 1;
     }
-    // Sensors first (latency), in config order; sources without fd (replay, hid) read every round.
-    for (std::size_t i = 0; i < r.slots.size(); ++i) read_slot(r, i);
+    // Sensors first (latency), in config order.
+    for (std::size_t i = 0; i < r.slots.size(); ++i)
+      if (r.slot_ready[i] != 0) read_slot(r, i);
     now = opt.clock->now_us();
     if (r.cfg.output.trigger == TriggerMode::kRate && now >= next_frame) {
       const std::int64_t behind = (now - next_frame) / period_us;

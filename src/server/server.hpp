@@ -38,6 +38,7 @@ struct ServerOptions {
   bool handle_signals = true;              ///< create a signalfd for INT/TERM/HUP/USR1
   std::string lcm_url_override;            ///< non-empty: replaces lcm.url (tests: memq://)
   std::shared_ptr<lcm::LCM> lcm;           ///< non-null: use this instance (in-process memq:// tests)
+  std::string cpu_latency_path = "/dev/cpu_dma_latency";  ///< PM QoS device (tests: a plain file)
 };
 
 /// Counters of the running daemon (for tests and the status message).

@@ -5,6 +5,15 @@
 // last), a real model file built through the library API: 6 activities x M = 500, 35 joints, gravity
 // features (d = 12). Per-iteration times are collected and p50/p99 reported as counters; the
 // allocation counter checks that the steady-state per-frame path allocates nothing.
+//
+// Three numbers per model, all per frame:
+//   p50_us/p99_us         last byte written to the master's pty -> publish returned (end to end);
+//   daemon_p50/p99_us     the daemon's own part: read() returned the master's packet -> publish returned
+//                         (what pose_t.latency_us carries);
+//   BM_PtyTransportFloor  the same ptys and packets read by a bare poll()+read() loop: the kernel's pty
+//                         delivery (flip-buffer work item + wake-up), which no daemon can go below.
+// The *_cpu_latency_0 variants (and floor/0) hold a PM QoS request of 0 µs (latency.cpu_dma_latency_us):
+// the wake-up then skips the idle-state exit, which on VMs that halt idle vCPUs is most of the floor.
 #include <benchmark/benchmark.h>
 #include <lcm/lcm-cpp.hpp>
 
@@ -17,8 +26,13 @@
 #include <fstream>
 #include <new>
 
+#include <fcntl.h>
+#include <poll.h>
+#include <unistd.h>
+
 #include "../e2e/e2e_util.hpp"
 #include "../e2e/test_model.hpp"
+#include "server/cpu_latency.hpp"
 #include "server/model_loader.hpp"
 #include "server/server.hpp"
 
@@ -56,7 +70,7 @@ struct Rig {
   long received = 0;
   void on_pose(const lcm::ReceiveBuffer*, const std::string&) { ++received; }
 
-  Rig(int activities, int m, bool variance_on) {
+  Rig(int activities, int m, bool variance_on, int cpu_latency_us) {
     dir = "/tmp/imupose_bench_server_" + std::to_string(getpid()) + "_" + std::to_string(activities) + "_" +
           std::to_string(m) + "/";
     (void)system(("mkdir -p " + dir).c_str());
@@ -83,6 +97,7 @@ struct Rig {
     }
     c << "output: { trigger: master, master_site: right_shin, variance: " << (variance_on ? 1 : 0)
       << " }\ntimeouts: { degraded_ms: 1000, hold_ms: 5000 }\n";
+    if (cpu_latency_us >= 0) c << "latency: { cpu_dma_latency_us: " << cpu_latency_us << " }\n";
     c.close();
     lcm = std::make_shared<lcm::LCM>("memq://");
     lcm->subscribe("IMUPOSE_POSE", &Rig::on_pose, this);
@@ -101,12 +116,21 @@ struct Rig {
   }
 };
 
-void run(benchmark::State& state, int activities, int m, bool variance_on) {
-  Rig rig(activities, m, variance_on);
+// p-th percentile (0..1) of the samples (sorted in place); 0 when empty.
+double percentile(std::vector<double>& v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))];
+}
+
+void run(benchmark::State& state, int activities, int m, bool variance_on, int cpu_latency_us = -1) {
+  Rig rig(activities, m, variance_on, cpu_latency_us);
   std::vector<double> lat;
   lat.reserve(1 << 20);
   std::uint8_t index = 0;
   Eigen::Index k = 0;
+  std::vector<double> daemon_lat;
+  daemon_lat.reserve(1 << 20);
   long allocs_steady = 0;
   long frames_steady = 0;
   auto step = [&](bool measure) {
@@ -125,6 +149,7 @@ void run(benchmark::State& state, int activities, int m, bool variance_on) {
     const auto t1 = std::chrono::steady_clock::now();
     if (measure) {
       lat.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+      daemon_lat.push_back(static_cast<double>(rig.server->stats().last_latency_us));
       allocs_steady += a1 - a0;
       ++frames_steady;
     }
@@ -135,14 +160,11 @@ void run(benchmark::State& state, int activities, int m, bool variance_on) {
   for (auto _ : state) step(true);
   while (rig.lcm->handleTimeout(0) > 0) {
   }
-  std::sort(lat.begin(), lat.end());
-  auto pct = [&](double p) {
-    return lat.empty() ? 0.0 : lat[static_cast<std::size_t>(p * static_cast<double>(lat.size() - 1))];
-  };
-  state.counters["p50_us"] = pct(0.50);
-  state.counters["p99_us"] = pct(0.99);
-  state.counters["max_us"] = lat.empty() ? 0.0 : lat.back();
-  state.counters["daemon_last_latency_us"] = static_cast<double>(rig.server->stats().last_latency_us);
+  state.counters["p50_us"] = percentile(lat, 0.50);
+  state.counters["p99_us"] = percentile(lat, 0.99);
+  state.counters["max_us"] = percentile(lat, 1.0);
+  state.counters["daemon_p50_us"] = percentile(daemon_lat, 0.50);
+  state.counters["daemon_p99_us"] = percentile(daemon_lat, 0.99);
   state.counters["allocs_per_frame"] =
       frames_steady > 0 ? static_cast<double>(allocs_steady) / static_cast<double>(frames_steady) : 0.0;
 }
@@ -156,10 +178,76 @@ void BM_PacketToPublish_6x500_mean_only(benchmark::State& s) {
 void BM_PacketToPublish_2x150_variance(benchmark::State& s) {
   run(s, 2, 150, true);
 }
+// With the daemon's PM QoS request (latency.cpu_dma_latency_us: 0; needs write access to
+// /dev/cpu_dma_latency, else the daemon logs it and the run equals the one above).
+void BM_PacketToPublish_6x500_variance_cpu_latency_0(benchmark::State& s) {
+  run(s, 6, 500, true, 0);
+}
+void BM_PacketToPublish_6x500_mean_only_cpu_latency_0(benchmark::State& s) {
+  run(s, 6, 500, false, 0);
+}
+
+// The transport floor: four ptys, the same four packets per frame written the same way, read by a bare
+// poll()+read() loop over the four slave ends (non-blocking, raw) until the master's 19 bytes are in.
+// No parsing, estimation or publishing: the time is the kernel's pty delivery alone.
+// range(0) >= 0: hold a PM QoS request of that many µs meanwhile (as latency.cpu_dma_latency_us does).
+void BM_PtyTransportFloor(benchmark::State& state) {
+  server::CpuLatencyRequest qos;
+  std::string qos_error;
+  if (state.range(0) >= 0 &&
+      !qos.acquire("/dev/cpu_dma_latency", static_cast<int>(state.range(0)), qos_error)) {
+    state.SkipWithError(("no PM QoS request: " + qos_error).c_str());
+    return;
+  }
+  const std::string dir = "/tmp/imupose_bench_floor_" + std::to_string(getpid()) + "/";
+  (void)system(("mkdir -p " + dir).c_str());
+  std::vector<std::unique_ptr<e2e::FakeRvcSensor>> sensors;
+  std::vector<pollfd> fds;
+  for (int s = 0; s < 4; ++s) {
+    sensors.push_back(std::make_unique<e2e::FakeRvcSensor>(dir + "imu" + std::to_string(s)));
+    const int fd = ::open(sensors.back()->link().c_str(), O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
+    if (fd < 0) {
+      state.SkipWithError("cannot open the pty");
+      return;
+    }
+    fds.push_back({fd, POLLIN, 0});
+  }
+  std::vector<double> lat;
+  lat.reserve(1 << 20);
+  std::uint8_t index = 0;
+  std::uint8_t buf[4096];
+  auto step = [&](bool measure) {
+    for (auto& s : sensors) s->send(index, Eigen::Vector3d(0.1, 0.2, 0.3));
+    const auto t0 = std::chrono::steady_clock::now();
+    std::size_t master_bytes = 0;
+    while (master_bytes < 19) {
+      if (::poll(fds.data(), fds.size(), 5) <= 0) continue;
+      for (std::size_t s = 0; s < fds.size(); ++s) {
+        if ((fds[s].revents & POLLIN) == 0) continue;
+        const ssize_t n = ::read(fds[s].fd, buf, sizeof buf);
+        if (n > 0 && s == 3) master_bytes += static_cast<std::size_t>(n);
+      }
+    }
+    if (measure)
+      lat.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+    ++index;
+  };
+  for (int i = 0; i < 500; ++i) step(false);
+  for (auto _ : state) step(true);
+  for (auto& f : fds) ::close(f.fd);
+  sensors.clear();
+  (void)system(("rm -rf " + dir).c_str());
+  state.counters["p50_us"] = percentile(lat, 0.50);
+  state.counters["p99_us"] = percentile(lat, 0.99);
+  state.counters["max_us"] = percentile(lat, 1.0);
+}
 
 }  // namespace
 
 BENCHMARK(BM_PacketToPublish_6x500_variance)->Iterations(4000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PacketToPublish_6x500_mean_only)->Iterations(4000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PacketToPublish_2x150_variance)->Iterations(4000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PacketToPublish_6x500_variance_cpu_latency_0)->Iterations(4000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PacketToPublish_6x500_mean_only_cpu_latency_0)->Iterations(4000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PtyTransportFloor)->Arg(-1)->Arg(0)->Iterations(4000)->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

@@ -22,6 +22,7 @@ sensors:
   - { type: rvc_tty, site: right_shin, path: /tmp/pty3 }
 output: { trigger: master, master_site: left_shin, rate_hz: 120 }
 lcm: { url: "udpm://239.255.76.67:7667?ttl=0", pose_channel: MY_POSE }
+latency: { cpu_dma_latency_us: 20 }
 timeouts: { degraded_ms: 30, hold_ms: 250 }
 calibration:
   on_start: 1
@@ -66,6 +67,10 @@ TEST(ServerConfig, ParsesEverySection) {
   EXPECT_TRUE(c.calibration.on_start);
   EXPECT_DOUBLE_EQ(c.calibration.duration_s, 2.5);
   EXPECT_EQ(c.calibration.file, "/etc/imupose/cal.yaml");
+  EXPECT_EQ(c.latency.cpu_dma_latency_us, 20);
+  EXPECT_EQ(parse_server_config(replace(kGood, "latency: { cpu_dma_latency_us: 20 }\n", ""), "/t.yaml")
+                .latency.cpu_dma_latency_us,
+            -1);  // no request unless asked for
   ASSERT_EQ(c.calibration.reference_ypr.count("left_forearm"), 1u);
   EXPECT_NEAR(c.calibration.reference_ypr.at("left_forearm")[1], EIGEN_PI / 2, 1e-15);
 }
@@ -100,6 +105,11 @@ TEST(ServerConfig, ErrorsNameTheKey) {
                "{ site: left_forearm, path: /dev/ttyUSB0 }"),
        "sensors[0].type: missing"},
       {replace(g, "lcm:", "lcmm:"), "lcmm: unknown key"},
+      {replace(g, "cpu_dma_latency_us: 20", "cpu_dma_latency_us: 2.5"),
+       "latency.cpu_dma_latency_us: not a whole number"},
+      {replace(g, "cpu_dma_latency_us: 20", "cpu_dma_latency_us: -2"),
+       "latency.cpu_dma_latency_us: value -2 out of range"},
+      {replace(g, "cpu_dma_latency_us: 20", "cpu_dma_us: 20"), "latency.cpu_dma_us: unknown key"},
       {"model: [1, 2\n", "test.yaml: not a valid YAML file"},
   };
   for (const auto& c : cases) {

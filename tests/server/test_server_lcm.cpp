@@ -163,6 +163,45 @@ TEST_F(ServerLcm, PosesEqualOfflineEstimatorOnPublishedFrames) {
   EXPECT_EQ(got_.status[0].num_sensors, 1);
 }
 
+// latency.cpu_dma_latency_us: the PM QoS request (an s32 written to the device and held open) follows
+// the config across reloads; a device that cannot be opened is logged and the daemon runs on.
+TEST_F(ServerLcm, CpuLatencyRequestFollowsTheConfig) {
+  const std::string qos = dir_ + "cpu_dma_latency";
+  std::ofstream(qos).close();
+  auto held_value = [&] {
+    std::ifstream in(qos, std::ios::binary);
+    std::int32_t v = -99;
+    in.read(reinterpret_cast<char*>(&v), sizeof v);
+    return in ? v : -99;
+  };
+  write_config("master", "a", "latency: { cpu_dma_latency_us: 0 }\n");
+  ServerOptions o = options();
+  o.cpu_latency_path = qos;
+  Server s(dir_ + "server.yaml", o);
+  s.open_sources();
+  EXPECT_EQ(held_value(), 0);
+  EXPECT_NE(log_stream_->str().find("cpu_latency_request max_us=0 path=" + qos), std::string::npos);
+  write_config("master", "a", "latency: { cpu_dma_latency_us: 25 }\n");
+  s.request_reload();
+  pump(s, 1);
+  EXPECT_EQ(held_value(), 25);
+  write_config("master", "a");
+  s.request_reload();
+  pump(s, 1);
+  EXPECT_NE(log_stream_->str().find("cpu_latency_released"), std::string::npos);
+  EXPECT_EQ(s.stats().reloads, 2u);
+
+  write_config("master", "a", "latency: { cpu_dma_latency_us: 0 }\n");
+  ServerOptions bad = options();
+  bad.cpu_latency_path = dir_ + "no/such/device";
+  Server t(dir_ + "server.yaml", bad);
+  t.open_sources();
+  EXPECT_NE(log_stream_->str().find("cpu_latency_request_failed max_us=0"), std::string::npos);
+  got_.poses.clear();
+  pump(t, 5);
+  EXPECT_FALSE(got_.poses.empty());  // runs without the request
+}
+
 TEST_F(ServerLcm, StopRequestEndsRun) {
   Server s(dir_ + "server.yaml", options());
   s.request_stop();
