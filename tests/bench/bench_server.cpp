@@ -3,8 +3,9 @@
 // assembled, estimated (features -> SVM -> window -> GP blend + variance) and `publish` returned
 // (memq:// LCM). Four sensors on four ptys, frames triggered by the master site's packet (written
 // last), a real model file built through the library API: 6 activities x M = 500, 35 joints, gravity
-// features (d = 12). Per-iteration times are collected and p50/p99 reported as counters; the
-// allocation counter checks that the steady-state per-frame path allocates nothing.
+// features (d = 12), or the shipped demo model (models/demo/demo.imp). Per-iteration times are collected and
+// p50/p99 reported as counters; the allocation counter checks that the steady-state per-frame path allocates
+// nothing.
 //
 // Three numbers per model, all per frame:
 //   p50_us/p99_us         last byte written to the master's pty -> publish returned (end to end);
@@ -23,6 +24,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <new>
 
@@ -83,11 +85,17 @@ struct Rig {
             0.4 * std::cos(0.03 * k - s);
       tracks.push_back(y);
     }
-    e2e::TestModelSpec spec;
-    spec.sites = sites;
-    spec.activities = activities;
-    spec.frames_per_activity = m;
-    save_model(e2e::make_test_model(tracks, spec), dir + "model.imp");
+    if (activities == 0) {
+      // The shipped demo model (walk/run/dribble, M = 300 each, 765 SVs; same four sites, gravity).
+      std::filesystem::copy_file(std::string(IMUPOSE_SOURCE_DIR) + "/models/demo/demo.imp", dir + "model.imp",
+                                 std::filesystem::copy_options::overwrite_existing);
+    } else {
+      e2e::TestModelSpec spec;
+      spec.sites = sites;
+      spec.activities = activities;
+      spec.frames_per_activity = m;
+      save_model(e2e::make_test_model(tracks, spec), dir + "model.imp");
+    }
     std::ofstream c(dir + "server.yaml");
     c << "model: model.imp\nsites: [left_wrist, right_wrist, left_shin, right_shin]\nsensors:\n";
     for (int s = 0; s < 4; ++s) {
@@ -169,6 +177,12 @@ void run(benchmark::State& state, int activities, int m, bool variance_on, int c
       frames_steady > 0 ? static_cast<double>(allocs_steady) / static_cast<double>(frames_steady) : 0.0;
 }
 
+void BM_PacketToPublish_demo_model_variance(benchmark::State& s) {
+  run(s, 0, 0, true);
+}
+void BM_PacketToPublish_demo_model_variance_cpu_latency_0(benchmark::State& s) {
+  run(s, 0, 0, true, 0);
+}
 void BM_PacketToPublish_6x500_variance(benchmark::State& s) {
   run(s, 6, 500, true);
 }
@@ -244,6 +258,10 @@ void BM_PtyTransportFloor(benchmark::State& state) {
 
 }  // namespace
 
+BENCHMARK(BM_PacketToPublish_demo_model_variance)->Iterations(4000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PacketToPublish_demo_model_variance_cpu_latency_0)
+    ->Iterations(4000)
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PacketToPublish_6x500_variance)->Iterations(4000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PacketToPublish_6x500_mean_only)->Iterations(4000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PacketToPublish_2x150_variance)->Iterations(4000)->Unit(benchmark::kMicrosecond);
