@@ -27,6 +27,7 @@
 #include <filesystem>
 #include <fstream>
 #include <new>
+#include <thread>
 
 #include <fcntl.h>
 #include <poll.h>
@@ -131,7 +132,10 @@ double percentile(std::vector<double>& v, double p) {
   return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))];
 }
 
-void run(benchmark::State& state, int activities, int m, bool variance_on, int cpu_latency_us = -1) {
+// period_us > 0: one frame per period (the *_400Hz variants: 4 sensors x 400 Hz as the issue states it),
+// the loop idle in between like the daemon between packets; caches and the CPU cool down. 0: back to back.
+void run(benchmark::State& state, int activities, int m, bool variance_on, int cpu_latency_us = -1,
+         int period_us = 0) {
   Rig rig(activities, m, variance_on, cpu_latency_us);
   std::vector<double> lat;
   lat.reserve(1 << 20);
@@ -165,7 +169,14 @@ void run(benchmark::State& state, int activities, int m, bool variance_on, int c
     ++k;
   };
   for (int i = 0; i < 500; ++i) step(false);  // warm-up: first frames, status, window fill
-  for (auto _ : state) step(true);
+  auto next = std::chrono::steady_clock::now();
+  for (auto _ : state) {
+    if (period_us > 0) {
+      next += std::chrono::microseconds(period_us);
+      std::this_thread::sleep_until(next);
+    }
+    step(true);
+  }
   while (rig.lcm->handleTimeout(0) > 0) {
   }
   state.counters["p50_us"] = percentile(lat, 0.50);
@@ -182,6 +193,21 @@ void BM_PacketToPublish_demo_model_variance(benchmark::State& s) {
 }
 void BM_PacketToPublish_demo_model_variance_cpu_latency_0(benchmark::State& s) {
   run(s, 0, 0, true, 0);
+}
+void BM_PacketToPublish_demo_model_variance_400Hz(benchmark::State& s) {
+  run(s, 0, 0, true, -1, 2500);
+}
+void BM_PacketToPublish_demo_model_variance_400Hz_cpu_latency_0(benchmark::State& s) {
+  run(s, 0, 0, true, 0, 2500);
+}
+void BM_PacketToPublish_6x500_variance_400Hz(benchmark::State& s) {
+  run(s, 6, 500, true, -1, 2500);
+}
+void BM_PacketToPublish_6x500_variance_400Hz_cpu_latency_0(benchmark::State& s) {
+  run(s, 6, 500, true, 0, 2500);
+}
+void BM_PacketToPublish_6x500_mean_only_400Hz_cpu_latency_0(benchmark::State& s) {
+  run(s, 6, 500, false, 0, 2500);
 }
 void BM_PacketToPublish_6x500_variance(benchmark::State& s) {
   run(s, 6, 500, true);
@@ -260,6 +286,17 @@ void BM_PtyTransportFloor(benchmark::State& state) {
 
 BENCHMARK(BM_PacketToPublish_demo_model_variance)->Iterations(4000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PacketToPublish_demo_model_variance_cpu_latency_0)
+    ->Iterations(4000)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PacketToPublish_demo_model_variance_400Hz)->Iterations(4000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PacketToPublish_demo_model_variance_400Hz_cpu_latency_0)
+    ->Iterations(4000)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PacketToPublish_6x500_variance_400Hz)->Iterations(4000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PacketToPublish_6x500_variance_400Hz_cpu_latency_0)
+    ->Iterations(4000)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PacketToPublish_6x500_mean_only_400Hz_cpu_latency_0)
     ->Iterations(4000)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PacketToPublish_6x500_variance)->Iterations(4000)->Unit(benchmark::kMicrosecond);
