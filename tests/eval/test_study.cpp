@@ -107,13 +107,21 @@ TEST(Subsample, EvenAndDeterministic) {
   EXPECT_EQ(ev::even_subsample(3, 5).size(), 3u);
 }
 
-TEST(Study, SyntheticEndToEnd) {
-  const ev::Dataset d = synthetic(3);
+namespace {
+// The synthetic benchmark with two sensor layouts (2 sites, 1 site); no separate walking dataset.
+ev::StudyInputs inputs_of(const ev::Dataset& d) {
   ev::StudyInputs in;
   in.benchmark = &d;
   in.walking_activity = "walk";
   in.layouts = {{"left_wrist", "right_shin"}, {"left_wrist"}};
   in.layout_names = {"2", "1"};
+  return in;
+}
+}  // namespace
+
+TEST(Study, SyntheticEndToEnd) {
+  const ev::Dataset d = synthetic(3);
+  const ev::StudyInputs in = inputs_of(d);
   ev::StudyOptions o;
   o.threads = 2;
   o.max_train_frames = 120;
@@ -179,11 +187,7 @@ TEST(Study, SyntheticEndToEnd) {
 
 TEST(Study, SectionsRunOnlyWhatIsAsked) {
   const ev::Dataset d = synthetic(3);
-  ev::StudyInputs in;
-  in.benchmark = &d;
-  in.walking_activity = "walk";
-  in.layouts = {{"left_wrist", "right_shin"}, {"left_wrist"}};
-  in.layout_names = {"2", "1"};
+  const ev::StudyInputs in = inputs_of(d);
   ev::StudyOptions o;
   o.threads = 2;
   o.max_train_frames = 60;
