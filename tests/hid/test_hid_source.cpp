@@ -3,6 +3,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <poll.h>
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -177,6 +181,48 @@ TEST_F(HidSourceTest, InclinometerTiltBecomesYawPitchRoll) {
   EXPECT_EQ(s.counters().packets, 2U);
   EXPECT_EQ(s.counters().bytes, 18U);
   EXPECT_EQ(fake_hid::nonzero_timeout_reads(), 0);  // never blocks the daemon loop
+}
+
+// The wake-up fd (a pipe standing in for the second hidraw file): the loop polls it instead of a timer,
+// read_available drains it and reads the reports through hidapi, close() closes it. Without one (the
+// fake's paths are not /dev/hidraw*) the source is polled every poll_timeout_ms.
+TEST_F(HidSourceTest, WakeupFdReplacesPollingAndIsDrainedAndClosed) {
+  HidSourceConfig polled = config(2);
+  polled.selector.serial_number = "INC1";
+  polled.poll_timeout_ms = 3;
+  HidSource p(polled);
+  p.open();
+  EXPECT_EQ(p.fd(), -1);
+  EXPECT_EQ(p.poll_timeout_ms(), 3);
+  p.close();
+
+  int pipe_fds[2] = {-1, -1};
+  ASSERT_EQ(::pipe2(pipe_fds, O_NONBLOCK | O_CLOEXEC), 0);
+  std::string opened;
+  HidSourceConfig c = polled;
+  c.wakeup_fd_opener = [&](const std::string& path) {
+    opened = path;
+    return pipe_fds[0];
+  };
+  HidSource s(c);
+  s.open();
+  EXPECT_EQ(opened, kIncl);  // the enumerated path
+  EXPECT_EQ(s.fd(), pipe_fds[0]);
+  EXPECT_EQ(s.poll_timeout_ms(), -1);  // no timer: the fd wakes the loop
+  fake_hid::queue_input(kIncl, tilt_report(1000, -2000, 3000));
+  const std::uint8_t wake[9] = {1, 2, 1, 0, 0, 0, 0, 0, 0};
+  ASSERT_EQ(::write(pipe_fds[1], wake, sizeof wake), static_cast<ssize_t>(sizeof wake));
+  pollfd pf{s.fd(), POLLIN, 0};
+  ASSERT_EQ(::poll(&pf, 1, 0), 1);
+  std::vector<SiteSample> out;
+  s.read_available(out);
+  ASSERT_EQ(out.size(), 1U);
+  EXPECT_NEAR(out[0].ypr(2), deg_to_rad(10.0), 1e-12);
+  EXPECT_EQ(::poll(&pf, 1, 0), 0);  // drained
+  s.close();
+  EXPECT_EQ(s.fd(), -1);
+  EXPECT_EQ(::fcntl(pipe_fds[0], F_GETFD), -1);  // closed by the source
+  ::close(pipe_fds[1]);
 }
 
 TEST_F(HidSourceTest, WindowsTiltAxesSwapPitchAndRoll) {

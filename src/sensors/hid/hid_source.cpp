@@ -10,6 +10,11 @@
 #include <cstdlib>
 #include <cstring>
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+
 #include "imupose/angles.hpp"
 #include "imupose/error.hpp"
 
@@ -56,6 +61,13 @@ std::string HidSource::name() const {
 std::int64_t HidSource::now_us() const noexcept {
   return config_.clock != nullptr ? config_.clock->now_us() : SystemClock::instance().now_us();
 }
+
+namespace {
+int default_wakeup_fd(const std::string& path) {
+  if (path.rfind("/dev/hidraw", 0) != 0) return -1;
+  return ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+}
+}  // namespace
 
 void HidSource::open() {
   close();
@@ -130,6 +142,8 @@ void HidSource::open() {
     throw;
   }
   hub_decoder_.reset_sequence();
+  wake_fd_ = config_.wakeup_fd_opener ? config_.wakeup_fd_opener(info_.device.path)
+                                      : default_wakeup_fd(info_.device.path);
   state_ = SourceState::kOpen;
   if (was_lost_) {
     ++counters_.reconnects;
@@ -187,12 +201,24 @@ void HidSource::close() noexcept {
     hid_close(dev_);
     dev_ = nullptr;
   }
+  if (wake_fd_ >= 0) ::close(wake_fd_);
+  wake_fd_ = -1;
   // Also after a loss: the daemon closes a lost source and re-opens it once its state is kClosed.
   state_ = SourceState::kClosed;
 }
 
 void HidSource::read_available(std::vector<SiteSample>& out) noexcept {
   if (dev_ == nullptr || state_ != SourceState::kOpen) return;
+  // Drain the wake-up fd first, then read through hidapi: a report arriving in between is in both queues
+  // and is read now or in the next round. A wake-up fd that fails (not EAGAIN) is dropped: poll instead.
+  while (wake_fd_ >= 0) {
+    const ssize_t w = ::read(wake_fd_, buf_.data(), buf_.size());
+    if (w > 0) continue;
+    if (w < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) break;
+    if (w < 0 && errno == EINTR) continue;
+    ::close(wake_fd_);
+    wake_fd_ = -1;
+  }
   for (int i = 0; i < config_.max_reports_per_call; ++i) {
     const int n = hid_read_timeout(dev_, buf_.data(), buf_.size(), 0);
     if (n == 0) return;

@@ -9,7 +9,12 @@
 // parse its report descriptor (sysfs; injectable), open the ENUMERATED path, configure it through
 // feature reports (sensor: report interval, power state D0, reporting state "all events"; hub: config
 // report 0x22). read_available(): hid_read_timeout(…, 0) until empty or a per-call cap, so it never
-// blocks the daemon's loop (fd() is -1; the loop polls every poll_timeout_ms()). A report whose id the
+// blocks the daemon's loop. hidapi exposes no file descriptor, so the source opens the enumerated
+// hidraw node a second time, read-only and non-blocking, only as the loop's wake-up: hidraw hands every
+// report to every open file, so this fd turns readable with each report; read_available() drains it,
+// then reads the reports through hidapi (a report racing the drain is read by one of the two next
+// rounds, never lost). Without such a node (other backends, the tests' fake) fd() is -1 and the loop
+// polls every poll_timeout_ms() instead. A report whose id the
 // descriptor does not declare or whose length differs from the declared one is counted in
 // corrupt_packets and skipped; a read error closes the handle and sets kLost (the daemon re-opens with
 // backoff; counters.reconnects counts successful re-opens).
@@ -25,6 +30,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -53,8 +59,11 @@ struct HidSourceConfig {
   bool quaternion_wxyz = false;      ///< the device sends W first (not the HID order X, Y, Z, W)
   bool tilt_windows_axes = false;    ///< tilt X = pitch, tilt Y = roll (see the header comment)
   int sensor_index = 0;              ///< which orientation collection when the descriptor has several
-  int poll_timeout_ms = 2;
+  int poll_timeout_ms = 2;           ///< polling interval when there is no wake-up fd
   int max_reports_per_call = 64;
+  /// Opens the wake-up fd for an enumerated device path (-1: none, poll instead). Empty: the default,
+  /// which opens /dev/hidraw* paths O_RDONLY | O_NONBLOCK and gives -1 for anything else.
+  std::function<int(const std::string& path)> wakeup_fd_opener;
   const Clock* clock = nullptr;        ///< receive timestamps; nullptr: SystemClock
   DescriptorReader descriptor_reader;  ///< empty: default_descriptor_reader()
 };
@@ -78,8 +87,10 @@ class HidSource final : public SensorSource {
   void open() override;
   void close() noexcept override;
   [[nodiscard]] SourceState state() const noexcept override { return state_; }
-  [[nodiscard]] int fd() const noexcept override { return -1; }
-  [[nodiscard]] int poll_timeout_ms() const noexcept override { return config_.poll_timeout_ms; }
+  [[nodiscard]] int fd() const noexcept override { return wake_fd_; }
+  [[nodiscard]] int poll_timeout_ms() const noexcept override {
+    return wake_fd_ >= 0 ? -1 : config_.poll_timeout_ms;
+  }
   void read_available(std::vector<SiteSample>& out) noexcept override;
   [[nodiscard]] SourceCounters counters() const noexcept override { return counters_; }
 
@@ -98,6 +109,7 @@ class HidSource final : public SensorSource {
 
   HidSourceConfig config_;
   hid_device_* dev_ = nullptr;
+  int wake_fd_ = -1;  // readable when the device has sent a report (see the header comment)
   SourceState state_ = SourceState::kClosed;
   bool was_lost_ = false;
   HidOpenInfo info_;
