@@ -569,9 +569,9 @@ struct Server::Impl {
     bool lcm_ready = false;
     bool sig_ready = false;
     bool req_ready = false;
-    // Sources without fd (replay, hid) are read every round; fd sources only when poll() reported them
-    // (data, hang-up or error): at 4 sensors a frame wakes the loop up to four times, and reading every
-    // fd each time would triple the read() calls for nothing.
+    // Sources without fd (replay; HID without a hidraw node) are read every round; fd sources only
+    // when poll() reported them (data, hang-up or error): at 4 sensors a frame wakes the loop up to four
+    // times, and reading every fd each time would triple the read() calls for nothing.
     for (std::size_t i = 0; i < r.slots.size(); ++i) r.slot_ready[i] = r.slots[i].source->fd() < 0 ? 1 : 0;
     for (std::size_t k = 0; k < r.fds.size() && n > 0; ++k) {
       if (r.fds[k].revents == 0) continue;
