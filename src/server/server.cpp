@@ -257,7 +257,7 @@ struct Server::Impl {
   // failure (no permission: see deploy/99-imupose.rules) is logged and the daemon runs without it.
   void apply_cpu_latency(const Runtime& r) {
     const int want = r.cfg.latency.cpu_dma_latency_us;
-    if (want == cpu_latency.value_us() && (want < 0 || cpu_latency.held())) return;
+    if (want == cpu_latency.value_us()) return;  // value_us() is -1 unless a request is held
     if (want < 0) {
       cpu_latency.release();
       log->info("cpu_latency_released");

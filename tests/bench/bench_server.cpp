@@ -78,14 +78,7 @@ struct Rig {
           std::to_string(m) + "/";
     (void)system(("mkdir -p " + dir).c_str());
     const std::vector<std::string> sites = {"left_wrist", "right_wrist", "left_shin", "right_shin"};
-    const int n = 4000;
-    for (int s = 0; s < 4; ++s) {
-      Eigen::MatrixX3d y(n, 3);
-      for (int k = 0; k < n; ++k)
-        y.row(k) << 0.3 * std::sin(0.01 * k + s), 0.6 * std::sin(0.05 * k + 0.7 * s),
-            0.4 * std::cos(0.03 * k - s);
-      tracks.push_back(y);
-    }
+    tracks = e2e::synthetic_tracks(4000);
     if (activities == 0) {
       // The shipped demo model (walk/run/dribble, M = 300 each, 765 SVs; same four sites, gravity).
       std::filesystem::copy_file(std::string(IMUPOSE_SOURCE_DIR) + "/models/demo/demo.imp", dir + "model.imp",

@@ -23,15 +23,7 @@ int main(int argc, char** argv) {
     return rc == 0 ? 0 : 2;
   }
   try {
-    std::vector<Eigen::MatrixX3d> tracks;
-    const int n = 4000;
-    for (int s = 0; s < 4; ++s) {
-      Eigen::MatrixX3d y(n, 3);
-      for (int k = 0; k < n; ++k)
-        y.row(k) << 0.3 * std::sin(0.01 * k + s), 0.6 * std::sin(0.05 * k + 0.7 * s),
-            0.4 * std::cos(0.03 * k - s);
-      tracks.push_back(y);
-    }
+    const std::vector<Eigen::MatrixX3d> tracks = imupose::e2e::synthetic_tracks(4000);
     imupose::e2e::TestModelSpec spec;
     spec.sites = {"left_wrist", "right_wrist", "left_shin", "right_shin"};
     spec.activities = activities;

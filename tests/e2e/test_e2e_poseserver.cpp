@@ -59,14 +59,7 @@ Tracks make_tracks() {
     t.from_mocap = true;
     return t;
   }
-  const int n = 600;
-  for (int s = 0; s < 4; ++s) {
-    Eigen::MatrixX3d y(n, 3);
-    for (int k = 0; k < n; ++k)
-      y.row(k) << 0.3 * std::sin(0.01 * k + s), 0.6 * std::sin(0.05 * k + 0.7 * s),
-          0.4 * std::cos(0.03 * k - s);
-    t.ypr.push_back(y);
-  }
+  t.ypr = synthetic_tracks(600);
   return t;
 }
 

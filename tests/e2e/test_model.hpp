@@ -20,6 +20,20 @@
 
 namespace imupose::e2e {
 
+/// Smooth made-up yaw/pitch/roll tracks (frames × 3, radians), one per sensor: what tests and
+/// benchmarks feed the daemon and the test models when no motion capture is needed.
+inline std::vector<Eigen::MatrixX3d> synthetic_tracks(int frames, int sensors = 4) {
+  std::vector<Eigen::MatrixX3d> tracks;
+  for (int s = 0; s < sensors; ++s) {
+    Eigen::MatrixX3d y(frames, 3);
+    for (int k = 0; k < frames; ++k)
+      y.row(k) << 0.3 * std::sin(0.01 * k + s), 0.6 * std::sin(0.05 * k + 0.7 * s),
+          0.4 * std::cos(0.03 * k - s);
+    tracks.push_back(y);
+  }
+  return tracks;
+}
+
 struct TestModelSpec {
   std::vector<std::string> sites;
   FeatureRepresentation rep = FeatureRepresentation::kGravity;

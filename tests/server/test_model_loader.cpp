@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <unistd.h>
-#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -19,14 +18,7 @@ using namespace imupose;
 
 TEST(ModelLoader, VarianceSwitchReachesTheEstimator) {
   const std::vector<std::string> sites = {"left_wrist", "right_wrist", "left_shin", "right_shin"};
-  std::vector<Eigen::MatrixX3d> tracks;
-  for (int s = 0; s < 4; ++s) {
-    Eigen::MatrixX3d y(400, 3);
-    for (int k = 0; k < 400; ++k)
-      y.row(k) << 0.3 * std::sin(0.01 * k + s), 0.6 * std::sin(0.05 * k + 0.7 * s),
-          0.4 * std::cos(0.03 * k - s);
-    tracks.push_back(y);
-  }
+  const std::vector<Eigen::MatrixX3d> tracks = e2e::synthetic_tracks(400);
   e2e::TestModelSpec spec;
   spec.sites = sites;
   spec.activities = 2;
