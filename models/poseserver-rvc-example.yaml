@@ -12,6 +12,9 @@ sensors:
   # Without libserialport (or for a pty/FIFO): plain termios on any path.
   - { type: rvc_tty,    site: right_shin,  path: /dev/imupose/right_shin, baud: 115200 }
 output: { trigger: rate, rate_hz: 100, variance: 1 }
+# Lowest wake-up latency (no CPU idles in a state slower than 0 µs to leave), at the price of power;
+# needs the udev rule in deploy/99-imupose.rules. See "Latency" in docs/poseserver.md.
+# latency: { cpu_dma_latency_us: 0 }
 lcm: { url: "udpm://239.255.76.67:7667?ttl=1" }
 timeouts: { degraded_ms: 50, hold_ms: 500, reconnect_min_ms: 100, reconnect_max_ms: 5000 }
 calibration:

@@ -169,10 +169,20 @@ TEST(Estimator, VarianceIsTheWeightedGpVariance) {
     const Eigen::VectorXd x = xs.row(t).transpose();
     ASSERT_TRUE(est.update(x));
     double expected = 0;
+    double single_frame = 0;  // predict_frame with a plain scratch: the solve reads L itself
     for (Eigen::Index g = 0; g < 3; ++g)
-      if (est.weights()(g) > 0)
-        expected += est.weights()(g) * predict_variance(f.gps[static_cast<std::size_t>(g)], x.transpose())(0);
+      if (est.weights()(g) > 0) {
+        const GpModel& gp = f.gps[static_cast<std::size_t>(g)];
+        expected += est.weights()(g) * predict_variance(gp, x.transpose())(0);
+        GpScratch plain(gp);
+        Eigen::VectorXd mean(gp.output_dim());
+        double var = 0;
+        ASSERT_TRUE(predict_frame(gp, x, mean, plain, &var));
+        single_frame += est.weights()(g) * var;
+      }
     ASSERT_NEAR(est.variance(), expected, 1e-12);
+    // The Estimator's packed copy of L (AVX2 CPUs, portable build) gives bitwise the same variance.
+    ASSERT_EQ(est.variance(), single_frame);
     ASSERT_GT(est.variance(), 0.0);
   }
 }

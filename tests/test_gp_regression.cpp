@@ -154,6 +154,53 @@ TEST(GpRegression, VarianceIsNonNegativeAndTendsToThePriorFarFromData) {
   EXPECT_TRUE(predict_mean(m, far).row(0).transpose().isApprox(m.y_mean, 1e-12));
 }
 
+// Far from the data every kernel value underflows and is flushed to exactly 0 (kernel_exp.hpp): the
+// prediction is then exactly the prior, single frame and batch alike, with no subnormal on the way.
+TEST(GpRegression, FarFromTheDataThePredictionIsExactlyThePrior) {
+  const Data dat = smooth_data(50, 3, 2, 0.05, 11);
+  const GpModel m = fit_gp("a", dat.x, dat.y).model;
+  const double a2 = std::exp(2 * m.params.log_alpha);
+  const double g2 = std::exp(2 * m.params.log_gamma);
+  GpScratch scratch(m);
+  Eigen::VectorXd out(2);
+  double v = 0;
+  const Eigen::Vector3d far = Eigen::Vector3d::Constant(1e3);
+  ASSERT_TRUE(predict_frame(m, far, out, scratch, &v));
+  EXPECT_EQ(out, m.y_mean);
+  EXPECT_EQ(v, a2 + g2);
+  for (Eigen::Index i = 0; i < scratch.k.size(); ++i) ASSERT_EQ(scratch.k(i), 0.0);
+  EXPECT_EQ(predict_mean(m, far.transpose()).row(0).transpose(), m.y_mean);
+  EXPECT_EQ(predict_variance(m, far.transpose())(0), a2 + g2);
+}
+
+// Along a ray away from the data the kernel values pass through the range where exp() is subnormal:
+// each is either its exact value (≥ 1e-300) or 0, never subnormal, and the sweep does cross that range.
+TEST(GpRegression, KernelValuesNeverGoSubnormal) {
+  const Data dat = smooth_data(50, 3, 2, 0.05, 11);
+  const GpModel m = fit_gp("a", dat.x, dat.y).model;
+  const Eigen::VectorXd w = m.params.inverse_sq_length_scales(3);
+  GpScratch scratch(m);
+  Eigen::VectorXd out(2);
+  int subnormal_in_plain_exp = 0;
+  for (double t = 1.0; t < 400.0; t *= 1.02) {
+    const Eigen::Vector3d x = Eigen::Vector3d(1.0, -0.5, 0.25) * t;
+    ASSERT_TRUE(predict_frame(m, x, out, scratch));
+    const Eigen::VectorXd z = m.input_standardizer.apply(x.transpose()).transpose();
+    for (Eigen::Index i = 0; i < m.num_train(); ++i) {
+      const double r2 = (w.array() * (m.x_train.row(i).transpose() - z).array().square()).sum();
+      const double plain = std::exp(2 * m.params.log_alpha - 0.5 * r2);
+      if (std::fpclassify(plain) == FP_SUBNORMAL) ++subnormal_in_plain_exp;
+      ASSERT_NE(std::fpclassify(scratch.k(i)), FP_SUBNORMAL) << "t " << t << " i " << i;
+      if (plain < 1e-300) {
+        ASSERT_EQ(scratch.k(i), 0.0) << "t " << t << " i " << i;
+      } else {
+        ASSERT_NEAR(scratch.k(i), plain, 1e-9 * plain) << "t " << t << " i " << i;
+      }
+    }
+  }
+  EXPECT_GT(subnormal_in_plain_exp, 0);
+}
+
 TEST(GpRegression, SingleFrameMatchesBatchAndIsAllocationFree) {
   const Data dat = smooth_data(80, 4, 6, 0.05, 5);
   GpFitOptions opt;

@@ -130,6 +130,17 @@ TEST(SvmModel, PredictionIsAllocationFreeAndMatchesArgmax) {
   EXPECT_EQ(cls, best);
 }
 
+// Far from every support vector the RBF values underflow and are flushed to exactly 0
+// (detail/kernel_exp.hpp): the decision values are then the biases, bit for bit.
+TEST(SvmModel, FarFromTheSupportVectorsTheDecisionIsTheBias) {
+  const SvmModel m = small_model();
+  SvmWorkspace ws = m.workspace();
+  Eigen::VectorXd out(m.num_classes());
+  m.decision_values(Eigen::Vector3d::Constant(1e4), ws, out);
+  EXPECT_EQ(out, m.bias);
+  EXPECT_EQ(ws.kernel, Eigen::VectorXd::Zero(ws.kernel.size()));
+}
+
 TEST(SvmModel, StandardizerIsAppliedBeforeTheKernel) {
   SvmModel m = small_model();
   SvmWorkspace ws = m.workspace();

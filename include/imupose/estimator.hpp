@@ -11,7 +11,9 @@
 //
 // Per-frame variance (optional, EstimatorOptions::variance): sum_n w_n sigma_n^2(x), the weighted GP
 // predictive variances (Eq. 4). It is O(M^2) per evaluated GP (a triangular solve) against O(M d + M D)
-// for the mean, so it is off by default on the real-time path.
+// for the mean, so it is off by default on the real-time path. Where the AVX2 solve is used (portable
+// x86-64 build, detail/lower_solve.hpp) the Estimator keeps a cache-line-packed copy of each GP's L for
+// it (M²/2 doubles per GP more memory, the same results).
 //
 // One Estimator per stream: it owns the window state. Construction validates everything and allocates
 // all buffers; update() is noexcept and allocation-free. reset() restarts the window (e.g. where the
@@ -22,6 +24,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -89,7 +92,13 @@ class Estimator {
     } else if (n > 1) {
       throw InvalidArgument("Estimator: " + std::to_string(n) + " activity GPs need an activity classifier");
     }
-    for (const GpModel& g : gps_) scratch_.emplace_back(g);
+    for (const GpModel& g : gps_) {
+      scratch_.emplace_back(g);
+      // The GPs are this Estimator's own, never changed: a packed copy of L stays valid (shared by
+      // copies of the Estimator, which copy the same GPs).
+      if (detail::packed_lower_solve_available())
+        scratch_.back().packed_factor = std::make_shared<const detail::PackedLowerFactor>(g.chol_lower);
+    }
     mean_ = Eigen::VectorXd::Zero(output_dim());
     gp_mean_ = Eigen::VectorXd::Zero(output_dim());
     weights_ = Eigen::VectorXd::Zero(n);

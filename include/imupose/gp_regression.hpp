@@ -26,11 +26,15 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "imupose/cg_minimizer.hpp"
+#include "imupose/detail/kernel_exp.hpp"
+#include "imupose/detail/lower_solve.hpp"
+#include "imupose/detail/squared_distances.hpp"
 #include "imupose/error.hpp"
 #include "imupose/gp_likelihood.hpp"
 #include "imupose/se_kernel.hpp"
@@ -87,15 +91,20 @@ enum class VarianceKind : std::uint8_t {
 /// reserve()) at start-up; an Estimator keeps one per activity model.
 struct GpScratch {
   Eigen::VectorXd z;  ///< standardised input (d)
+  Eigen::VectorXd w;  ///< per-input weights 1/β_f² (d)
   Eigen::VectorXd k;  ///< cross-covariances k*, then L⁻¹k* (M)
+  /// Optional: m.chol_lower re-laid for the AVX2 variance solve (detail/lower_solve.hpp), built by
+  /// whoever owns the model and keeps it unchanged (the Estimator does). Null: the solve reads L.
+  std::shared_ptr<const detail::PackedLowerFactor> packed_factor;
   GpScratch() = default;
   explicit GpScratch(const GpModel& m) { reserve(m); }
   void reserve(const GpModel& m) {
     z.resize(m.input_dim());
+    w.resize(m.input_dim());
     k.resize(m.num_train());
   }
   [[nodiscard]] bool fits(const GpModel& m) const noexcept {
-    return z.size() == m.input_dim() && k.size() == m.num_train();
+    return z.size() == m.input_dim() && w.size() == m.input_dim() && k.size() == m.num_train();
   }
 };
 
@@ -108,22 +117,20 @@ inline bool predict_frame(const GpModel& m, const Eigen::Ref<const Eigen::Vector
   const Eigen::Index d = m.input_dim();
   if (x.size() != d || mean.size() != m.output_dim() || !scratch.fits(m) || !x.allFinite()) return false;
   m.input_standardizer.apply_to(x, scratch.z);
-  // Squared scaled distances, accumulated per feature over the contiguous columns of X.
+  // Squared scaled distances Σ_f (z_f − X_if)²/β_f² to the M training inputs.
   const Eigen::Index n = m.num_train();
   auto& k = scratch.k;
   const bool ard = m.params.kind == KernelKind::kArd;
   const double w_iso = std::exp(-2.0 * m.params.log_beta(0));
-  k.setZero();
-  for (Eigen::Index f = 0; f < d; ++f) {
-    const double wf = ard ? std::exp(-2.0 * m.params.log_beta(f)) : w_iso;
-    k.array() += wf * (m.x_train.col(f).array() - scratch.z(f)).square();
-  }
+  for (Eigen::Index f = 0; f < d; ++f) scratch.w(f) = ard ? std::exp(-2.0 * m.params.log_beta(f)) : w_iso;
+  detail::weighted_squared_distances(m.x_train, scratch.z.data(), scratch.w.data(), k);
   const double log_a2 = 2.0 * m.params.log_alpha;
-  k.array() = (log_a2 - 0.5 * k.array()).exp();
+  k.array() = log_a2 - 0.5 * k.array();
+  detail::kernel_exp(k.data(), n);
   mean.noalias() = m.weights.transpose() * k;
   mean += m.y_mean;
   if (variance != nullptr) {
-    m.chol_lower.topLeftCorner(n, n).triangularView<Eigen::Lower>().solveInPlace(k);
+    detail::lower_solve_in_place(m.chol_lower.topLeftCorner(n, n), scratch.packed_factor.get(), k);
     const double latent = std::max(std::exp(log_a2) - k.squaredNorm(), 0.0);
     *variance = kind == VarianceKind::kObservation ? latent + std::exp(2.0 * m.params.log_gamma) : latent;
   }

@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <string>
 
+#include "imupose/detail/kernel_exp.hpp"
 #include "imupose/error.hpp"
 
 namespace imupose {
@@ -126,7 +127,9 @@ inline Eigen::MatrixXd se_cross_covariance(const SeKernelParams& p,
       r2.col(j).array() += w(k) * (a.col(k).array() - b(j, k)).square();
     }
   }
-  return (2.0 * p.log_alpha - 0.5 * r2.array()).exp().matrix();
+  r2.array() = 2.0 * p.log_alpha - 0.5 * r2.array();
+  detail::kernel_exp(r2.data(), r2.size());
+  return r2;
 }
 
 /// Training covariance K of Eq. 1 for inputs X (M×d): noise-free part plus γ² on the diagonal.

@@ -29,7 +29,9 @@
 #include <vector>
 
 #include "imupose/detail/binary_io.hpp"
+#include "imupose/detail/kernel_exp.hpp"
 #include "imupose/detail/parallel_for.hpp"
+#include "imupose/detail/squared_distances.hpp"
 #include "imupose/error.hpp"
 #include "imupose/smo_solver.hpp"
 #include "imupose/standardizer.hpp"
@@ -106,11 +108,9 @@ struct SvmModel {
   void decision_values(const Eigen::Ref<const Eigen::VectorXd>& x, SvmWorkspace& ws,
                        Eigen::Ref<Eigen::VectorXd> out) const noexcept {
     standardizer.apply_to(x, ws.z);
-    // Column-major S x d: accumulate |sv_s - z|^2 one feature column at a time (vectorised over s).
-    ws.kernel.setZero();
-    for (Eigen::Index k = 0; k < dim(); ++k)
-      ws.kernel.array() += (support_vectors.col(k).array() - ws.z(k)).square();
-    ws.kernel.array() = (-gamma * ws.kernel.array()).exp();
+    detail::weighted_squared_distances(support_vectors, ws.z.data(), nullptr, ws.kernel);  // |sv_s - z|^2
+    ws.kernel.array() = -gamma * ws.kernel.array();
+    detail::kernel_exp(ws.kernel.data(), ws.kernel.size());
     out.noalias() = coefficients.transpose() * ws.kernel;
     out += bias;
   }

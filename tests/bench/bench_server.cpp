@@ -13,8 +13,9 @@
 //                         (what pose_t.latency_us carries);
 //   BM_PtyTransportFloor  the same ptys and packets read by a bare poll()+read() loop: the kernel's pty
 //                         delivery (flip-buffer work item + wake-up), which no daemon can go below.
-// The *_cpu_latency_0 variants (and floor/0) hold a PM QoS request of 0 µs (latency.cpu_dma_latency_us):
-// the wake-up then skips the idle-state exit, which on VMs that halt idle vCPUs is most of the floor.
+// The *_cpu_latency_0 variants (and the floor with cpu_latency:0) hold a PM QoS request of 0 µs
+// (latency.cpu_dma_latency_us): the wake-up then skips the idle-state exit, which on VMs that halt idle
+// vCPUs is most of the floor. The floor with period_us:2500 is paced like the *_400Hz variants.
 #include <benchmark/benchmark.h>
 #include <lcm/lcm-cpp.hpp>
 
@@ -79,17 +80,8 @@ struct Rig {
     (void)system(("mkdir -p " + dir).c_str());
     const std::vector<std::string> sites = {"left_wrist", "right_wrist", "left_shin", "right_shin"};
     tracks = e2e::synthetic_tracks(4000);
-    if (activities == 0) {
-      // The shipped demo model (walk/run/dribble, M = 300 each, 765 SVs; same four sites, gravity).
-      std::filesystem::copy_file(std::string(IMUPOSE_SOURCE_DIR) + "/models/demo/demo.imp", dir + "model.imp",
-                                 std::filesystem::copy_options::overwrite_existing);
-    } else {
-      e2e::TestModelSpec spec;
-      spec.sites = sites;
-      spec.activities = activities;
-      spec.frames_per_activity = m;
-      save_model(e2e::make_test_model(tracks, spec), dir + "model.imp");
-    }
+    e2e::write_bench_model(dir + "model.imp", activities, m, tracks,
+                           std::string(IMUPOSE_SOURCE_DIR) + "/models/demo/demo.imp");
     std::ofstream c(dir + "server.yaml");
     c << "model: model.imp\nsites: [left_wrist, right_wrist, left_shin, right_shin]\nsensors:\n";
     for (int s = 0; s < 4; ++s) {
@@ -224,6 +216,7 @@ void BM_PacketToPublish_6x500_mean_only_cpu_latency_0(benchmark::State& s) {
 // poll()+read() loop over the four slave ends (non-blocking, raw) until the master's 19 bytes are in.
 // No parsing, estimation or publishing: the time is the kernel's pty delivery alone.
 // range(0) >= 0: hold a PM QoS request of that many µs meanwhile (as latency.cpu_dma_latency_us does).
+// range(1) > 0: one frame per that many µs (2500: paced as the *_400Hz variants), else back to back.
 void BM_PtyTransportFloor(benchmark::State& state) {
   server::CpuLatencyRequest qos;
   std::string qos_error;
@@ -266,7 +259,14 @@ void BM_PtyTransportFloor(benchmark::State& state) {
     ++index;
   };
   for (int i = 0; i < 500; ++i) step(false);
-  for (auto _ : state) step(true);
+  auto next = std::chrono::steady_clock::now();
+  for (auto _ : state) {
+    if (state.range(1) > 0) {
+      next += std::chrono::microseconds(state.range(1));
+      std::this_thread::sleep_until(next);
+    }
+    step(true);
+  }
   for (auto& f : fds) ::close(f.fd);
   sensors.clear();
   (void)system(("rm -rf " + dir).c_str());
@@ -297,5 +297,11 @@ BENCHMARK(BM_PacketToPublish_6x500_mean_only)->Iterations(4000)->Unit(benchmark:
 BENCHMARK(BM_PacketToPublish_2x150_variance)->Iterations(4000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PacketToPublish_6x500_variance_cpu_latency_0)->Iterations(4000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PacketToPublish_6x500_mean_only_cpu_latency_0)->Iterations(4000)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_PtyTransportFloor)->Arg(-1)->Arg(0)->Iterations(4000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PtyTransportFloor)
+    ->ArgNames({"cpu_latency", "period_us"})
+    ->Args({-1, 0})
+    ->Args({0, 0})
+    ->Args({0, 2500})
+    ->Iterations(4000)
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK_MAIN();

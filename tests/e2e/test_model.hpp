@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <random>
 #include <string>
 #include <vector>
@@ -95,6 +96,22 @@ inline Model make_test_model(const std::vector<Eigen::MatrixX3d>& tracks, const 
   }
   model.validate();
   return model;
+}
+
+/// The benchmarks' model file at `path`: `activities` × M = `frames_per_activity` built by
+/// make_test_model for the four sites of `tracks`, or, with activities == 0, a copy of the shipped demo
+/// model `demo_model` (walk/run/dribble, M = 300 each, 765 SVs; the same four sites, gravity features).
+inline void write_bench_model(const std::string& path, int activities, int frames_per_activity,
+                              const std::vector<Eigen::MatrixX3d>& tracks, const std::string& demo_model) {
+  if (activities == 0) {
+    std::filesystem::copy_file(demo_model, path, std::filesystem::copy_options::overwrite_existing);
+    return;
+  }
+  TestModelSpec spec;
+  spec.sites = {"left_wrist", "right_wrist", "left_shin", "right_shin"};
+  spec.activities = activities;
+  spec.frames_per_activity = frames_per_activity;
+  save_model(make_test_model(tracks, spec), path);
 }
 
 }  // namespace imupose::e2e
