@@ -18,6 +18,7 @@
 #include <string>
 
 #include "imupose/detail/kernel_exp.hpp"
+#include "imupose/detail/squared_distances.hpp"
 #include "imupose/error.hpp"
 
 namespace imupose {
@@ -119,14 +120,12 @@ inline Eigen::MatrixXd se_cross_covariance(const SeKernelParams& p,
     throw InvalidArgument("se_cross_covariance: inputs have " + std::to_string(a.cols()) + " and " +
                           std::to_string(b.cols()) + " columns");
   const Eigen::VectorXd w = p.inverse_sq_length_scales(a.cols());
-  Eigen::MatrixXd r2 = Eigen::MatrixXd::Zero(a.rows(), b.rows());
-  // Accumulate per feature over contiguous columns (column-major), exact differences (no |a|²+|b|²-2ab
+  const Eigen::MatrixXd bt = b.transpose();  // B's rows as contiguous columns
+  Eigen::MatrixXd r2(a.rows(), b.rows());
+  // Column j: the distances of B_j to every row of A, from exact differences (no |a|²+|b|²-2ab
   // cancellation, so nearby points get accurate covariances).
-  for (Eigen::Index k = 0; k < a.cols(); ++k) {
-    for (Eigen::Index j = 0; j < b.rows(); ++j) {
-      r2.col(j).array() += w(k) * (a.col(k).array() - b(j, k)).square();
-    }
-  }
+  for (Eigen::Index j = 0; j < b.rows(); ++j)
+    detail::weighted_squared_distances(a, bt.col(j).data(), w.data(), r2.col(j));
   r2.array() = 2.0 * p.log_alpha - 0.5 * r2.array();
   detail::kernel_exp(r2.data(), r2.size());
   return r2;
