@@ -10,7 +10,8 @@ else()
 endif()
 option(IMUPOSE_BUILD_APPS "Build the support library and the tools (needs OpenCV core, LCM, hidapi, libserialport)" ${IMUPOSE_MASTER_PROJECT})
 option(IMUPOSE_BUILD_TESTS "Build the unit, integration and end-to-end tests" ${IMUPOSE_MASTER_PROJECT})
-option(IMUPOSE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ${IMUPOSE_MASTER_PROJECT})
+option(IMUPOSE_BUILD_BENCHMARKS "Build the Google Benchmark programs (scripts/test turns this on)" OFF)
+option(IMUPOSE_INSTALL "Generate the install rules (header library, CMake package config, tools, data)" ${IMUPOSE_MASTER_PROJECT})
 option(IMUPOSE_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 option(IMUPOSE_WERROR "Treat compiler warnings as errors (CI)" OFF)
 option(IMUPOSE_NATIVE "Build the tools, tests and benchmarks for this machine's CPU (-march=native; e.g. AVX2 makes\
@@ -28,6 +29,7 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(ImuposeWarnings)
+include(ImuposeSupportLibrary)
 include(GNUInstallDirs)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -42,7 +44,9 @@ target_include_directories(imupose INTERFACE
 target_link_libraries(imupose INTERFACE Eigen3::Eigen Threads::Threads)
 target_compile_features(imupose INTERFACE cxx_std_17)
 
-include(ImuposeInstall)
+if(IMUPOSE_INSTALL)
+  include(ImuposeInstall)
+endif()
 
 if(IMUPOSE_BUILD_APPS)
   # Dependencies of the support library (src/) and the tools: never of the header library.

@@ -1,2 +1,8 @@
-# One folder per tool (apps/<tool>/main.cpp + CMakeLists.txt): thin, parse the CLI and call the libraries.
-imupose_add_subdirectories()
+# One folder per tool (apps/<tool>/main.cpp): thin, parse the command line and call the libraries.
+add_subdirectory(posedemo_model)
+add_subdirectory(poseeval)
+add_subdirectory(posepredict)
+add_subdirectory(poseserver)
+add_subdirectory(posesub)
+add_subdirectory(posesynth)
+add_subdirectory(posetrain)

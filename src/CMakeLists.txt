@@ -1,4 +1,18 @@
-# The compiled support library for the apps, one static library per area (each folder owns its
-# CMakeLists.txt): io/ (CSV, YAML via OpenCV FileStorage), sensors/ (transports), server/ (frames,
-# pipeline, LCM), report/ (plots). Nothing here leaks into include/imupose.
-imupose_add_subdirectories()
+# The support libraries of the tools, one per pipeline stage, bottom layer first (docs/architecture.md).
+# Each links only the layers below it and exports only its own include root.
+#   io       file formats: CSV, YAML (OpenCV FileStorage), sensor logs, atomic files
+#   report   SVG plots, markdown tables
+#   dataset  recordings + manifest -> per-actor X, Y                       (io)
+#   train    person trainer and the training back end                      (dataset, io)
+#   eval     the paper's experiments and their report                      (train, dataset, report, io)
+#   sensors  transports and sensor sources                                 (io)
+#   hid      HID input: HID Sensor devices and the body hub               (sensors)
+#   server   poseserver's loop, config, frames, calibration, LCM           (sensors, io)
+add_subdirectory(io)
+add_subdirectory(report)
+add_subdirectory(dataset)
+add_subdirectory(train)
+add_subdirectory(eval)
+add_subdirectory(sensors)
+add_subdirectory(sensors/hid)
+add_subdirectory(server)

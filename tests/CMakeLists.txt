@@ -1,12 +1,9 @@
-# Tests. Conventions:
-#  - tests/test_<header>.cpp: one GoogleTest program per header-library module, linked with the
-#    header library only (registered automatically below).
-#  - tests/<area>/CMakeLists.txt: tests that need the support library (io, server, sensors, e2e, ...).
-#  - tests/bench/bench_*.cpp: Google Benchmark programs (not run by ctest).
-#  - tests/fuzz/fuzz_*.cpp: libFuzzer entry points; with gcc they are linked with a corpus driver and
-#    run over tests/fuzz/corpus/<name>/ as ordinary tests.
-#  - Data tests read the recordings from $IMUPOSE_DATA_ROOT (set below from the CMake cache variable) and
-#    GTEST_SKIP() with the reason when it is absent; they carry the ctest label "data".
+# Tests mirror the code: the test of a header lives at tests/<its include path's folder>/test_<file>.cpp
+# (imupose/learn/estimator.hpp -> tests/imupose/learn/test_estimator.cpp; io/csv_table.hpp ->
+# tests/io/test_csv_table.cpp). data_*.cpp tests read the real recordings in $IMUPOSE_DATA_ROOT
+# (label "data"; they GTEST_SKIP() with the reason when it is absent). Shared test code is in support/
+# (include "support/<file>.hpp"), the fake hidapi in fakes/; e2e/ runs processes, bench/ and fuzz/
+# hold the benchmarks and fuzz targets, peer/ the scikit-learn / libsvm reference scripts.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -14,22 +11,45 @@ include(GoogleTest)
 # ENVIRONMENT property on; source and binary folders reach the tests as compile definitions instead.
 set(IMUPOSE_TEST_ENV "IMUPOSE_DATA_ROOT=${IMUPOSE_DATA_ROOT}")
 
+# imupose_test_target(<target>): what every test program (and test-only executable) shares: the tests/
+# include root, the source/binary folder definitions, warnings, and assert() on whatever the build
+# type says (-UNDEBUG: a test build checks the library's preconditions).
+function(imupose_test_target target)
+  target_include_directories(${target} PRIVATE "${PROJECT_SOURCE_DIR}/tests")
+  target_compile_definitions(${target} PRIVATE IMUPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                              IMUPOSE_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  target_compile_options(${target} PRIVATE -UNDEBUG)
+  imupose_set_warnings(${target})
+endfunction()
+
 # imupose_add_gtest(<name> SOURCES ... [LIBS ...] [LABELS <one label>])
 function(imupose_add_gtest name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE imupose::imupose GTest::gtest GTest::gmock GTest::gtest_main ${ARG_LIBS})
-  target_compile_definitions(${name} PRIVATE IMUPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                                            IMUPOSE_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  imupose_set_warnings(${name})
+  imupose_test_target(${name})
   gtest_discover_tests(${name} PROPERTIES ENVIRONMENT "${IMUPOSE_TEST_ENV}" LABELS "${ARG_LABELS}"
                        DISCOVERY_TIMEOUT 60)
 endfunction()
 
-file(GLOB unit_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp")
-foreach(src IN LISTS unit_tests)
-  get_filename_component(name "${src}" NAME_WE)
-  imupose_add_gtest(${name} SOURCES "${src}" LABELS unit)
-endforeach()
-
-imupose_add_subdirectories()
+add_subdirectory(fakes)
+add_subdirectory(imupose)
+add_subdirectory(fuzz)
+if(IMUPOSE_BUILD_APPS)
+  add_subdirectory(io)
+  add_subdirectory(report)
+  add_subdirectory(dataset)
+  add_subdirectory(train)
+  add_subdirectory(eval)
+  add_subdirectory(sensors)
+  add_subdirectory(server)
+  add_subdirectory(apps)
+  add_subdirectory(e2e)
+endif()
+if(IMUPOSE_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+if(IMUPOSE_INSTALL)
+  add_subdirectory(install)
+endif()
+add_subdirectory(lint)

@@ -4,19 +4,19 @@
 // clips back to back (virtual sensors with the default noise model, a different seed than training).
 #include <CLI/CLI.hpp>
 
-#include <imupose/error.hpp>
-#include <imupose/model_file.hpp>
-#include <imupose/virtual_sensor.hpp>
+#include "imupose/core/error.hpp"
+#include "imupose/model/model_file.hpp"
+#include "imupose/motion/virtual_sensor.hpp"
 
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <string>
 
-#include "eval/person_trainer.hpp"
+#include "dataset/dataset_builder.hpp"
 #include "io/manifest.hpp"
 #include "io/sensor_log.hpp"
-#include "io/training_data.hpp"
+#include "train/person_trainer.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
   std::string out_model = "models/demo/demo.imp";
   std::string out_log = "models/demo/demo_sensors.csv";
   std::vector<std::string> held_out{"07_09", "09_11", "06_09"};
-  imupose::eval::PersonTrainOptions o;
+  imupose::train::PersonTrainOptions o;
   o.activities = {"walk", "run", "dribble"};
   o.max_frames_per_activity = 300;
   o.svm_frames_per_activity = 0;  // all frames, as when models/demo/demo.imp was made (README's command)
@@ -54,11 +54,11 @@ int main(int argc, char** argv) {
     o.data_root = data_root;
     o.exclude_sequences = held_out;
     const auto result =
-        imupose::eval::train_person_model(manifest, o, [](const imupose::eval::TrainProgress& p) {
+        imupose::train::train_person_model(manifest, o, [](const imupose::train::TrainProgress& p) {
           if (p.stage != "load" || p.done == p.total)
             std::cerr << "[" << p.stage << "] " << p.done << "/" << p.total << " " << p.item << "\n";
         });
-    std::cout << imupose::eval::format_training_summary(result);
+    std::cout << imupose::train::format_training_summary(result);
     std::filesystem::create_directories(std::filesystem::path(out_model).parent_path());
     imupose::save_model(result.model, out_model);
 
@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
     imupose::io::ManifestOptions mo;
     mo.data_root = data_root;
     const auto m = imupose::io::load_manifest(manifest, mo);
-    imupose::io::SynthesisOptions so;
+    imupose::dataset::SynthesisOptions so;
     so.representation = o.representation;
     so.rate_hz = o.rate_hz;
     so.seed = log_seed;
@@ -77,10 +77,10 @@ int main(int argc, char** argv) {
       for (const auto& e : m.entries) {
         if (e.sequence != id) continue;
         found = true;
-        const auto seq = imupose::io::build_entry(e, so);
+        const auto seq = imupose::dataset::build_entry(e, so);
         std::vector<std::string> sites;
         for (auto s : so.layout) sites.emplace_back(imupose::site_name(s));
-        const auto part = imupose::io::sequence_sensor_log(seq, sites, start);
+        const auto part = imupose::dataset::sequence_sensor_log(seq, sites, start);
         if (log.sites.empty()) log.sites = part.sites;
         log.samples.insert(log.samples.end(), part.samples.begin(), part.samples.end());
         log.comments.push_back(" " + e.activity + ": " + e.file + " from t = " + std::to_string(start / 1e6) +

@@ -1,6 +1,5 @@
-if(TARGET imupose_eval_data)
-  add_executable(poseeval main.cpp)
-  target_link_libraries(poseeval PRIVATE imupose_eval_data imupose_eval CLI11::CLI11)
-  target_compile_definitions(poseeval PRIVATE IMUPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  imupose_set_warnings(poseeval)
-endif()
+# poseeval: the paper's experiments (Section 3) on the recordings.
+add_executable(poseeval main.cpp)
+target_link_libraries(poseeval PRIVATE imupose::eval imupose::dataset imupose::io CLI11::CLI11)
+target_compile_definitions(poseeval PRIVATE IMUPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+imupose_set_warnings(poseeval)

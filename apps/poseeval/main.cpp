@@ -2,10 +2,10 @@
 // writing report.md, report.json and SVG plots. Thin: parse the command line, load, run, write.
 #include <CLI/CLI.hpp>
 
-#include <imupose/error.hpp>
-#include <imupose/sensor_features.hpp>
-#include <imupose/sensor_noise.hpp>
-#include <imupose/virtual_sensor.hpp>
+#include "imupose/core/error.hpp"
+#include "imupose/motion/sensor_features.hpp"
+#include "imupose/motion/sensor_noise.hpp"
+#include "imupose/motion/virtual_sensor.hpp"
 
 #include <sys/resource.h>
 
@@ -16,7 +16,7 @@
 #include <iostream>
 #include <string>
 
-#include "eval/data_loader.hpp"
+#include "dataset/dataset_loader.hpp"
 #include "eval/study.hpp"
 #include "eval/study_report.hpp"
 #include "io/noise_yaml.hpp"
@@ -114,7 +114,7 @@ int main(int argc, char** argv) {
   so.log = log;
   so.ard = kernel == "ard";
   try {
-    imupose::eval::LoadOptions lo;
+    imupose::dataset::LoadOptions lo;
     lo.data_root = data_root;
     lo.seed = seed;
     lo.rate_hz = rate;
@@ -134,17 +134,17 @@ int main(int argc, char** argv) {
       return 2;
     }
     log("loading benchmark " + bench_manifest);
-    const imupose::eval::Dataset bench = imupose::eval::load_dataset(bench_manifest, lo);
-    imupose::eval::Dataset walking;
+    const imupose::dataset::Dataset bench = imupose::dataset::load_dataset(bench_manifest, lo);
+    imupose::dataset::Dataset walking;
     bool have_walking = false;
     if (!walk_manifest.empty()) {
-      imupose::eval::LoadOptions wl = lo;
+      imupose::dataset::LoadOptions wl = lo;
       wl.rate_hz = walk_rate;
       wl.activities = {"walk"};
       wl.actors = so.quick ? std::vector<std::string>{walk_subjects.front()} : walk_subjects;
       last = -1;
       log("loading walking " + walk_manifest);
-      walking = imupose::eval::load_dataset(walk_manifest, wl);
+      walking = imupose::dataset::load_dataset(walk_manifest, wl);
       have_walking = true;
     }
     imupose::eval::StudyInputs in;

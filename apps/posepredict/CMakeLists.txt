@@ -1,5 +1,8 @@
+# posepredict: model + feature CSV -> predicted joint angles.
 add_executable(posepredict main.cpp)
-target_link_libraries(posepredict PRIVATE imupose_io CLI11::CLI11)
+target_link_libraries(posepredict PRIVATE imupose::io CLI11::CLI11)
 target_compile_definitions(posepredict PRIVATE IMUPOSE_VERSION="${PROJECT_VERSION}")
 imupose_set_warnings(posepredict)
-install(TARGETS posepredict RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(IMUPOSE_INSTALL)
+  install(TARGETS posepredict RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()

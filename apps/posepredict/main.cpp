@@ -14,9 +14,9 @@
 #include <string>
 #include <vector>
 
-#include "imupose/error.hpp"
-#include "imupose/estimator.hpp"
-#include "imupose/model_file.hpp"
+#include "imupose/core/error.hpp"
+#include "imupose/learn/estimator.hpp"
+#include "imupose/model/model_file.hpp"
 #include "io/csv_table.hpp"
 
 namespace {

@@ -1,4 +1,7 @@
+# poseserver: the real-time daemon. The one place that composes the server with the HID input.
 add_executable(poseserver main.cpp)
 target_link_libraries(poseserver PRIVATE imupose::server imupose::hid)
 imupose_set_warnings(poseserver)
-install(TARGETS poseserver RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(IMUPOSE_INSTALL)
+  install(TARGETS poseserver RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()

@@ -10,10 +10,10 @@
 #include <CLI/CLI.hpp>
 #include <lcm/lcm-cpp.hpp>
 
-#include <imupose/pose_t.hpp>
-#include <imupose/sensor_frame_t.hpp>
-#include <imupose/skeleton_t.hpp>
-#include <imupose/status_t.hpp>
+#include "imupose/pose_t.hpp"
+#include "imupose/sensor_frame_t.hpp"
+#include "imupose/skeleton_t.hpp"
+#include "imupose/status_t.hpp"
 
 #include <chrono>
 #include <cmath>

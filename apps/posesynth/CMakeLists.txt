@@ -1,7 +1,5 @@
 # posesynth: BVH -> virtual sensors -> tabular training CSV (+ raw sensor log).
-if(TARGET imupose_io)
-  add_executable(posesynth main.cpp)
-  target_link_libraries(posesynth PRIVATE imupose_io CLI11::CLI11)
-  target_compile_definitions(posesynth PRIVATE IMUPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  imupose_set_warnings(posesynth)
-endif()
+add_executable(posesynth main.cpp)
+target_link_libraries(posesynth PRIVATE imupose::dataset imupose::io CLI11::CLI11)
+target_compile_definitions(posesynth PRIVATE IMUPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+imupose_set_warnings(posesynth)

@@ -1,14 +1,14 @@
 // posesynth: a BVH take -> the tabular training CSV (sequence, activity, x:<sensor feature>,
 // y:<joint dof> in radians) through virtual orientation sensors with a noise model, and optionally the
 // raw sensor log (utime,site,yaw_rad,pitch_rad,roll_rad) that poseserver's replay input reads.
-// Thin: parse the command line, call the dataset builder (src/io/training_data.hpp), write.
+// Thin: parse the command line, call the dataset builder (src/dataset/dataset_builder.hpp), write.
 #include <CLI/CLI.hpp>
 
-#include <imupose/body_model.hpp>
-#include <imupose/bvh.hpp>
-#include <imupose/error.hpp>
-#include <imupose/sensor_features.hpp>
-#include <imupose/virtual_sensor.hpp>
+#include "imupose/core/error.hpp"
+#include "imupose/motion/body_model.hpp"
+#include "imupose/motion/bvh.hpp"
+#include "imupose/motion/sensor_features.hpp"
+#include "imupose/motion/virtual_sensor.hpp"
 
 #include <filesystem>
 #include <iostream>
@@ -16,9 +16,9 @@
 #include <string>
 #include <vector>
 
+#include "dataset/dataset_builder.hpp"
 #include "io/body_model_yaml.hpp"
 #include "io/noise_yaml.hpp"
-#include "io/training_data.hpp"
 
 namespace fs = std::filesystem;
 
@@ -79,7 +79,7 @@ int main(int argc, char** argv) {
   }
 
   try {
-    imupose::io::SynthesisOptions options;
+    imupose::dataset::SynthesisOptions options;
     options.layout = imupose::sensor_layout(sensors);
     options.representation = imupose::parse_feature_representation(features);
     options.noise = imupose::io::noise_from_spec(noise_spec);
@@ -106,25 +106,26 @@ int main(int argc, char** argv) {
     if (model.length_scale != 1.0) imupose::scale_lengths(motion, model.length_scale);
     if (sequence.empty()) sequence = fs::path(bvh_path).stem().string();
 
-    imupose::io::TrainingSet set;
+    imupose::dataset::TrainingSet set;
     set.representation = options.representation;
     set.sites = imupose::site_names(options.layout);
     set.feature_names = imupose::feature_names(set.sites, options.representation);
     set.target_names = model.dof_names();
     std::optional<imupose::io::SensorLog> real_log;
     if (!real_log_path.empty()) real_log = imupose::io::read_sensor_log(real_log_path);
-    set.sequences.push_back(imupose::io::synthesize_sequence(motion, model, options, actor, activity,
-                                                             sequence, first_frame, last_frame,
-                                                             real_log ? &*real_log : nullptr));
-    const imupose::io::SequenceData& s = set.sequences.front();
+    set.sequences.push_back(imupose::dataset::synthesize_sequence(motion, model, options, actor, activity,
+                                                                  sequence, first_frame, last_frame,
+                                                                  real_log ? &*real_log : nullptr));
+    const imupose::dataset::SequenceData& s = set.sequences.front();
     if (s.alignment)
       std::cerr << "posesynth: " << real_log_path << ": clock offset " << s.alignment->offset_s
                 << " s (mocap time = log time + offset), correlation peak " << s.alignment->correlation
                 << ", " << s.alignment->frames_dropped << " frames outside the log dropped\n";
     // Write the log first: if it fails, no CSV claims a log exists; both writes are atomic.
     if (!log_path.empty())
-      imupose::io::write_sensor_log(log_path, imupose::io::sequence_sensor_log(s, set.sites, start_utime));
-    imupose::io::write_training_csv(out_path, set);
+      imupose::io::write_sensor_log(log_path,
+                                    imupose::dataset::sequence_sensor_log(s, set.sites, start_utime));
+    imupose::dataset::write_training_csv(out_path, set);
     std::cerr << "posesynth: " << bvh_path << " (body model " << model.name << ") -> " << out_path << ": "
               << s.frames() << " frames at " << s.frame_rate << " Hz, " << set.feature_names.size()
               << " features (" << features << "), " << set.target_names.size() << " joint angles, noise "

@@ -9,14 +9,14 @@
 #include <iostream>
 #include <string>
 
-#include "eval/person_trainer.hpp"
-#include "imupose/error.hpp"
-#include "imupose/model_file.hpp"
+#include "imupose/core/error.hpp"
+#include "imupose/model/model_file.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv_table.hpp"
 #include "io/noise_yaml.hpp"
 #include "train/feature_layout.hpp"
 #include "train/model_training.hpp"
+#include "train/person_trainer.hpp"
 
 namespace {
 
@@ -36,7 +36,7 @@ struct Cli {
   std::string features = "gravity";
   std::string window = "histogram";
   int window_frames = 15;
-  int svm_frames = imupose::eval::PersonTrainOptions{}.svm_frames_per_activity;
+  int svm_frames = imupose::train::PersonTrainOptions{}.svm_frames_per_activity;
   std::uint64_t seed = 1;
   std::string out;
   std::string report;
@@ -58,7 +58,7 @@ void write_report(const std::string& path, const nlohmann::json& j) {
 }
 
 int train_from_manifest(const Cli& cli, const imupose::WindowSettings& window, bool tty) {
-  imupose::eval::PersonTrainOptions opt;
+  imupose::train::PersonTrainOptions opt;
   opt.actor = cli.actor;
   opt.activities = cli.activities;
   opt.sites = cli.sites;
@@ -74,9 +74,9 @@ int train_from_manifest(const Cli& cli, const imupose::WindowSettings& window, b
   opt.probability = window.mode == imupose::WindowMode::kHmm;
   opt.svm_folds = cli.svm_folds;
   opt.threads = cli.threads;
-  imupose::eval::TrainProgressFn progress;
+  imupose::train::TrainProgressFn progress;
   if (!cli.quiet) {
-    progress = [tty](const imupose::eval::TrainProgress& p) {
+    progress = [tty](const imupose::train::TrainProgress& p) {
       if (tty) {
         std::cerr << "\rposetrain: " << p.stage << " " << p.done << "/" << p.total << " " << p.item
                   << "        " << std::flush;
@@ -85,18 +85,18 @@ int train_from_manifest(const Cli& cli, const imupose::WindowSettings& window, b
       }
     };
   }
-  const auto result = imupose::eval::train_person_model(cli.manifest, opt, progress);
+  const auto result = imupose::train::train_person_model(cli.manifest, opt, progress);
   if (!cli.quiet && tty) std::cerr << "\n";
   imupose::save_model(result.model, cli.out);
   if (!cli.report.empty()) {
-    auto j = imupose::eval::training_report_json(result);
+    auto j = imupose::train::training_report_json(result);
     j["model"] = cli.out;
     j["manifest"] = cli.manifest;
     j["actor"] = cli.actor;
     write_report(cli.report, j);
   }
   if (!cli.quiet) {
-    std::cout << imupose::eval::format_training_summary(result);
+    std::cout << imupose::train::format_training_summary(result);
     std::cout << "model written to " << cli.out << "\n";
   }
   return kExitOk;

@@ -1,8 +1,8 @@
 #include "eval/activity_weights.hpp"
 
-#include <imupose/activity_window.hpp>
-#include <imupose/error.hpp>
-#include <imupose/hmm_filter.hpp>
+#include "imupose/core/error.hpp"
+#include "imupose/learn/activity_window.hpp"
+#include "imupose/learn/hmm_filter.hpp"
 
 #include <string>
 

@@ -1,14 +1,14 @@
 #include "eval/metrics.hpp"
 
-#include <imupose/error.hpp>
-#include <imupose/pose_error.hpp>
+#include "imupose/core/error.hpp"
+#include "imupose/motion/pose_error.hpp"
 
 #include <cmath>
 #include <limits>
 
 namespace imupose::eval {
 
-// Eq. 8 and its wrapping come from the header library (imupose/pose_error.hpp); here only the
+// Eq. 8 and its wrapping come from the header library (imupose/motion/pose_error.hpp); here only the
 // per-chain and per-dof reductions poseeval reports.
 Eigen::VectorXd frame_errors_deg(const Eigen::MatrixXd& pred, const Eigen::MatrixXd& truth) {
   return ::imupose::frame_errors_deg(pred, truth);

@@ -1,10 +1,10 @@
 #include "eval/study.hpp"
 
-#include <imupose/baselines.hpp>
-#include <imupose/detail/parallel_for.hpp>
-#include <imupose/error.hpp>
-#include <imupose/gp_regression.hpp>
-#include <imupose/svm_cross_validation.hpp>
+#include "imupose/core/error.hpp"
+#include "imupose/learn/baselines.hpp"
+#include "imupose/learn/detail/parallel_for.hpp"
+#include "imupose/learn/gp_training.hpp"
+#include "imupose/learn/svm_cross_validation.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -19,6 +19,12 @@
 #include "eval/metrics.hpp"
 
 namespace imupose::eval {
+
+using dataset::Dataset;
+using dataset::even_subsample;
+using dataset::feature_columns;
+using dataset::select_columns;
+using dataset::Take;
 
 namespace {
 

@@ -1,6 +1,6 @@
 #include "eval/study_report.hpp"
 
-#include <imupose/error.hpp>
+#include "imupose/core/error.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
 #include "io/atomic_file.hpp"
 
-#include "imupose/error.hpp"
+#include "imupose/core/error.hpp"
 
 #include <unistd.h>
 

@@ -1,4 +1,4 @@
-#include "body_model_yaml.hpp"
+#include "io/body_model_yaml.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,8 +9,8 @@
 
 #include <opencv2/core.hpp>
 
-#include "imupose/angles.hpp"
-#include "imupose/error.hpp"
+#include "imupose/core/angles.hpp"
+#include "imupose/core/error.hpp"
 
 // Set by src/io/CMakeLists.txt; the fallbacks keep the file compilable on its own.
 #ifndef IMUPOSE_SOURCE_BODY_MODEL_DIR

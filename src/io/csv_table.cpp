@@ -1,4 +1,4 @@
-#include "csv_table.hpp"
+#include "io/csv_table.hpp"
 
 #include <cerrno>
 #include <charconv>
@@ -8,8 +8,8 @@
 #include <set>
 #include <sstream>
 
-#include "atomic_file.hpp"
-#include "imupose/error.hpp"
+#include "imupose/core/error.hpp"
+#include "io/atomic_file.hpp"
 
 namespace imupose::io {
 namespace {

@@ -1,6 +1,6 @@
 #include "io/manifest.hpp"
 
-#include "imupose/error.hpp"
+#include "imupose/core/error.hpp"
 
 #include <opencv2/core.hpp>
 

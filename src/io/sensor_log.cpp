@@ -1,6 +1,6 @@
 #include "io/sensor_log.hpp"
 
-#include "imupose/error.hpp"
+#include "imupose/core/error.hpp"
 #include "io/atomic_file.hpp"
 
 #include <cerrno>

@@ -1,6 +1,6 @@
 #include "report/svg_plot.hpp"
 
-#include <imupose/error.hpp>
+#include "imupose/core/error.hpp"
 
 #include <algorithm>
 #include <cmath>

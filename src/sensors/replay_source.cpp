@@ -2,7 +2,7 @@
 
 #include <lcm/lcm-cpp.hpp>
 
-#include <imupose/sensor_frame_t.hpp>
+#include "imupose/sensor_frame_t.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -13,7 +13,7 @@
 #include <sstream>
 #include <utility>
 
-#include "imupose/error.hpp"
+#include "imupose/core/error.hpp"
 #include "io/sensor_log.hpp"
 
 namespace imupose {

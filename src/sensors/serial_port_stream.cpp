@@ -6,7 +6,7 @@
 #include <cerrno>
 #include <utility>
 
-#include "imupose/error.hpp"
+#include "imupose/core/error.hpp"
 
 namespace imupose {
 

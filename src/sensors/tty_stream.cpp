@@ -9,7 +9,7 @@
 #include <cstring>
 #include <utility>
 
-#include "imupose/error.hpp"
+#include "imupose/core/error.hpp"
 
 namespace imupose {
 

@@ -1,8 +1,6 @@
-# imupose_server: poseserver's config, frame assembly, calibration, pipeline, LCM publishing and loop.
-file(GLOB imupose_server_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
-add_library(imupose_server STATIC ${imupose_server_sources})
-add_library(imupose::server ALIAS imupose_server)
-target_include_directories(imupose_server PUBLIC "${PROJECT_SOURCE_DIR}/src")
-target_link_libraries(imupose_server PUBLIC imupose::imupose imupose::sensors imupose::lcmtypes spdlog::spdlog
-                                      PRIVATE OpenCVCore::OpenCVCore CLI11::CLI11)
-imupose_set_warnings(imupose_server)
+# imupose_server: poseserver's config, frame assembly, calibration, loop and LCM publishing.
+imupose_add_support_library(server
+  SOURCES calibration.cpp cli.cpp config.cpp cpu_latency.cpp frame_assembler.cpp model_loader.cpp
+          sensor_factory.cpp server.cpp
+  PUBLIC imupose::sensors imupose::lcmtypes spdlog::spdlog
+  PRIVATE imupose::io CLI11::CLI11)

@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "imupose/error.hpp"
-#include "imupose/orientation.hpp"
+#include "imupose/core/error.hpp"
+#include "imupose/core/orientation.hpp"
 
 namespace imupose::server {
 

@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <iostream>
 
-#include "imupose/error.hpp"
+#include "imupose/core/error.hpp"
 #include "sensors/serial_port_stream.hpp"
 #include "server/sensor_factory.hpp"
 #include "server/server.hpp"

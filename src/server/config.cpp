@@ -8,7 +8,7 @@
 #include <set>
 #include <sstream>
 
-#include "imupose/error.hpp"
+#include "imupose/core/error.hpp"
 
 namespace imupose::server {
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "imupose/error.hpp"
+#include "imupose/core/error.hpp"
 
 namespace imupose::server {
 

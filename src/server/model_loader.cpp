@@ -6,10 +6,10 @@
 #include <iterator>
 #include <sstream>
 
-#include "imupose/detail/crc32.hpp"
-#include "imupose/error.hpp"
-#include "imupose/estimator.hpp"
-#include "imupose/model_file.hpp"
+#include "imupose/core/error.hpp"
+#include "imupose/learn/estimator.hpp"
+#include "imupose/model/detail/crc32.hpp"
+#include "imupose/model/model_file.hpp"
 
 namespace imupose::server {
 

@@ -3,7 +3,7 @@
 #include <map>
 #include <mutex>
 
-#include "imupose/error.hpp"
+#include "imupose/core/error.hpp"
 #include "sensors/replay_source.hpp"
 #include "sensors/rvc_source.hpp"
 #include "sensors/serial_port_stream.hpp"

@@ -9,11 +9,11 @@
 #include <unistd.h>
 #include <lcm/lcm-cpp.hpp>
 
-#include <imupose/calibrate_t.hpp>
-#include <imupose/pose_t.hpp>
-#include <imupose/sensor_frame_t.hpp>
-#include <imupose/skeleton_t.hpp>
-#include <imupose/status_t.hpp>
+#include "imupose/calibrate_t.hpp"
+#include "imupose/pose_t.hpp"
+#include "imupose/sensor_frame_t.hpp"
+#include "imupose/skeleton_t.hpp"
+#include "imupose/status_t.hpp"
 
 #include <algorithm>
 #include <cerrno>
@@ -22,7 +22,7 @@
 #include <cstring>
 #include <vector>
 
-#include "imupose/error.hpp"
+#include "imupose/core/error.hpp"
 #include "server/calibration.hpp"
 #include "server/cpu_latency.hpp"
 #include "server/frame_assembler.hpp"

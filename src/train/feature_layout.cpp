@@ -1,4 +1,4 @@
-#include "feature_layout.hpp"
+#include "train/feature_layout.hpp"
 
 namespace imupose::train {
 namespace {

@@ -1,4 +1,4 @@
-#include "model_training.hpp"
+#include "train/model_training.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -11,7 +11,7 @@
 #include <sstream>
 #include <thread>
 
-#include "imupose/error.hpp"
+#include "imupose/core/error.hpp"
 
 namespace imupose::train {
 namespace {

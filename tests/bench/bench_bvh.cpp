@@ -7,8 +7,8 @@
 
 #include <benchmark/benchmark.h>
 
-#include "imupose/bvh.hpp"
-#include "imupose/kinematics.hpp"
+#include "imupose/motion/bvh.hpp"
+#include "imupose/motion/kinematics.hpp"
 
 namespace {
 

@@ -14,10 +14,10 @@
 #include <random>
 #include <vector>
 
-#include "imupose/detail/kernel_exp.hpp"
-#include "imupose/detail/lower_solve.hpp"
-#include "imupose/detail/squared_distances.hpp"
-#include "imupose/gp_regression.hpp"
+#include "imupose/learn/detail/kernel_exp.hpp"
+#include "imupose/learn/detail/lower_solve.hpp"
+#include "imupose/learn/detail/squared_distances.hpp"
+#include "imupose/learn/gp_training.hpp"
 
 namespace {
 

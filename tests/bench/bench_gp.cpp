@@ -16,8 +16,8 @@
 #include <map>
 #include <string>
 
-#include "imupose/gp_regression.hpp"
-#include "imupose/model_file.hpp"
+#include "imupose/learn/gp_training.hpp"
+#include "imupose/model/model_file.hpp"
 
 namespace {
 

@@ -1,4 +1,3 @@
-// bench-libs: imupose_hid_fake
 // HID input latency per report (issue: parse + frame ≤ 5 µs per HID report):
 //  - SensorReport*: locate-free hot path of a HID Sensor report (bit fields → unit exponent → ypr)
 //  - HubReport: CRC check + decode + 4 × quaternion → ypr
@@ -9,11 +8,11 @@
 
 #include <vector>
 
-#include "fake_hidapi.hpp"
-#include "hid_descriptor_builder.hpp"
-#include "imupose/angles.hpp"
-#include "imupose/hid_descriptor.hpp"
-#include "imupose/hub_report.hpp"
+#include "fakes/fake_hidapi.hpp"
+#include "fakes/hid_descriptor_builder.hpp"
+#include "imupose/core/angles.hpp"
+#include "imupose/sensors/hid_descriptor.hpp"
+#include "imupose/sensors/hub_report.hpp"
 #include "sensors/hid/hid_source.hpp"
 
 namespace {

@@ -1,4 +1,3 @@
-// bench-libs: imupose_hid_fake imupose::server
 // poseserver latency with the HID input: one four-site body-hub report (docs/hid-hub-report.md) per
 // frame through the fake hidapi (tests/fakes: in-memory, so there is no kernel transport to time) →
 // HidSource → frame on the master site → estimator (features, SVM, window, GP blend + variance) →
@@ -21,13 +20,13 @@
 
 #include <unistd.h>
 
-#include "../e2e/test_model.hpp"
-#include "fake_hidapi.hpp"
-#include "imupose/angles.hpp"
-#include "imupose/hub_report.hpp"
+#include "fakes/fake_hidapi.hpp"
+#include "imupose/core/angles.hpp"
+#include "imupose/sensors/hub_report.hpp"
 #include "sensors/hid/hid_factory.hpp"
 #include "server/model_loader.hpp"
 #include "server/server.hpp"
+#include "support/test_model.hpp"
 
 namespace {
 

@@ -2,10 +2,10 @@
 // sites), of the noise model used when synthesising training data, and of the time-offset search.
 #include <benchmark/benchmark.h>
 
-#include "imupose/orientation.hpp"
-#include "imupose/sensor_features.hpp"
-#include "imupose/sensor_noise.hpp"
-#include "imupose/time_alignment.hpp"
+#include "imupose/core/orientation.hpp"
+#include "imupose/motion/sensor_features.hpp"
+#include "imupose/motion/sensor_noise.hpp"
+#include "imupose/motion/time_alignment.hpp"
 
 namespace {
 

@@ -1,4 +1,3 @@
-// bench-libs: imupose::server util
 // poseserver latency: last byte of an RVC packet written to a pty -> the daemon loop has read, parsed,
 // assembled, estimated (features -> SVM -> window -> GP blend + variance) and `publish` returned
 // (memq:// LCM). Four sensors on four ptys, frames triggered by the master site's packet (written
@@ -34,11 +33,11 @@
 #include <poll.h>
 #include <unistd.h>
 
-#include "../e2e/e2e_util.hpp"
-#include "../e2e/test_model.hpp"
 #include "server/cpu_latency.hpp"
 #include "server/model_loader.hpp"
 #include "server/server.hpp"
+#include "support/e2e_util.hpp"
+#include "support/test_model.hpp"
 
 namespace {
 std::atomic<long> g_allocs{0};

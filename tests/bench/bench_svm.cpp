@@ -14,10 +14,10 @@
 #include <string>
 #include <vector>
 
-#include "imupose/estimator.hpp"
-#include "imupose/gp_regression.hpp"
-#include "imupose/standardizer.hpp"
-#include "imupose/svm_model.hpp"
+#include "imupose/core/standardizer.hpp"
+#include "imupose/learn/estimator.hpp"
+#include "imupose/learn/gp_training.hpp"
+#include "imupose/learn/svm_training.hpp"
 
 namespace {
 

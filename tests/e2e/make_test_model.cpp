@@ -6,7 +6,7 @@
 #include <cmath>
 #include <iostream>
 
-#include "test_model.hpp"
+#include "support/test_model.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"imupose_make_test_model: write a synthetic test model file (library API, no training data)"};

@@ -16,14 +16,14 @@
 #include <memory>
 #include <set>
 
-#include "../server/fake_estimator.hpp"
-#include "e2e_util.hpp"
-#include "imupose/bvh.hpp"
-#include "imupose/estimator.hpp"
-#include "imupose/kinematics.hpp"
-#include "imupose/sensor_features.hpp"
-#include "imupose/virtual_sensor.hpp"
-#include "test_model.hpp"
+#include "imupose/learn/estimator.hpp"
+#include "imupose/motion/bvh.hpp"
+#include "imupose/motion/kinematics.hpp"
+#include "imupose/motion/sensor_features.hpp"
+#include "imupose/motion/virtual_sensor.hpp"
+#include "support/e2e_util.hpp"
+#include "support/fake_estimator.hpp"
+#include "support/test_model.hpp"
 
 namespace {
 

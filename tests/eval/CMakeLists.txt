@@ -1,7 +1,2 @@
-if(TARGET imupose_eval)
-  imupose_add_gtest(test_study SOURCES test_study.cpp LIBS imupose_eval imupose_report LABELS unit)
-endif()
-if(TARGET imupose_eval_data)
-  imupose_add_gtest(test_study_data SOURCES test_study_data.cpp LIBS imupose_eval_data imupose_eval imupose_report
-                    LABELS data)
-endif()
+imupose_add_gtest(test_study SOURCES test_study.cpp LIBS imupose::eval imupose::report LABELS unit)
+imupose_add_gtest(test_study_data SOURCES test_study_data.cpp LIBS imupose::eval imupose::report LABELS data)

@@ -1,7 +1,7 @@
 // The evaluation pipeline on a small synthetic dataset (fast, no data needed) and — label "data" —
 // the --quick study on the real recordings.
+#include "dataset/dataset.hpp"
 #include "eval/activity_weights.hpp"
-#include "eval/eval_data.hpp"
 #include "eval/metrics.hpp"
 #include "eval/study.hpp"
 #include "eval/study_report.hpp"
@@ -21,10 +21,10 @@ namespace ev = imupose::eval;
 namespace {
 
 // Three activities with distinct sensor signatures; Y a smooth function of the sensor phase.
-ev::Dataset synthetic(unsigned seed) {
+imupose::dataset::Dataset synthetic(unsigned seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> noise(0.0, 0.01);
-  ev::Dataset d;
+  imupose::dataset::Dataset d;
   d.name = "synthetic";
   d.feature_names = {"left_wrist.gx", "left_wrist.gy", "left_wrist.gz",
                      "right_shin.gx", "right_shin.gy", "right_shin.gz"};
@@ -37,7 +37,7 @@ ev::Dataset synthetic(unsigned seed) {
   for (const char* actor : {"a", "b"}) {
     for (int a = 0; a < 3; ++a) {
       for (int k = 0; k < 4; ++k) {
-        ev::Take t;
+        imupose::dataset::Take t;
         t.actor = actor;
         t.activity = acts[a];
         t.name = std::string(actor) + "_" + acts[a] + "_" + std::to_string(k);
@@ -103,13 +103,13 @@ TEST(Metrics, ConfusionRecallPrecision) {
 }
 
 TEST(Subsample, EvenAndDeterministic) {
-  EXPECT_EQ(ev::even_subsample(10, 5), (std::vector<Eigen::Index>{0, 2, 4, 6, 8}));
-  EXPECT_EQ(ev::even_subsample(3, 5).size(), 3u);
+  EXPECT_EQ(imupose::dataset::even_subsample(10, 5), (std::vector<Eigen::Index>{0, 2, 4, 6, 8}));
+  EXPECT_EQ(imupose::dataset::even_subsample(3, 5).size(), 3u);
 }
 
 namespace {
 // The synthetic benchmark with two sensor layouts (2 sites, 1 site); no separate walking dataset.
-ev::StudyInputs inputs_of(const ev::Dataset& d) {
+ev::StudyInputs inputs_of(const imupose::dataset::Dataset& d) {
   ev::StudyInputs in;
   in.benchmark = &d;
   in.walking_activity = "walk";
@@ -120,7 +120,7 @@ ev::StudyInputs inputs_of(const ev::Dataset& d) {
 }  // namespace
 
 TEST(Study, SyntheticEndToEnd) {
-  const ev::Dataset d = synthetic(3);
+  const imupose::dataset::Dataset d = synthetic(3);
   const ev::StudyInputs in = inputs_of(d);
   ev::StudyOptions o;
   o.threads = 2;
@@ -186,7 +186,7 @@ TEST(Study, SyntheticEndToEnd) {
 }
 
 TEST(Study, SectionsRunOnlyWhatIsAsked) {
-  const ev::Dataset d = synthetic(3);
+  const imupose::dataset::Dataset d = synthetic(3);
   const ev::StudyInputs in = inputs_of(d);
   ev::StudyOptions o;
   o.threads = 2;

@@ -1,12 +1,12 @@
 // The --quick study end to end on the real recordings (label "data"): the Bandai benchmark (one
 // actor, three folds) and CMU subject 7 walking, 1° white noise; asserts loose bounds, normalised
 // confusion rows and well-formed report files.
-#include "eval/data_loader.hpp"
+#include "dataset/dataset_loader.hpp"
 #include "eval/study.hpp"
 #include "eval/study_report.hpp"
 #include "report/xml_check.hpp"
 
-#include <imupose/virtual_sensor.hpp>
+#include "imupose/motion/virtual_sensor.hpp"
 
 #include <gtest/gtest.h>
 
@@ -36,19 +36,19 @@ TEST(StudyData, QuickStudyOnRealRecordings) {
   const char* root = std::getenv("IMUPOSE_DATA_ROOT");
   if (root == nullptr || !std::filesystem::is_directory(std::string(root) + "/bandai-namco-2"))
     GTEST_SKIP() << "IMUPOSE_DATA_ROOT (" << (root ? root : "unset") << ") has no bandai-namco-2 folder";
-  ev::LoadOptions lo;
+  imupose::dataset::LoadOptions lo;
   lo.data_root = root;
   lo.noise = imupose::NoiseParams::white(M_PI / 180.0);
   lo.actors = {"normal"};
-  const ev::Dataset bench =
-      ev::load_dataset(std::string(IMUPOSE_SOURCE_DIR) + "/models/manifests/bandai_namco.yaml", lo);
+  const imupose::dataset::Dataset bench = imupose::dataset::load_dataset(
+      std::string(IMUPOSE_SOURCE_DIR) + "/models/manifests/bandai_namco.yaml", lo);
   ASSERT_EQ(bench.takes.size(), 120u);
-  ev::LoadOptions wl = lo;
+  imupose::dataset::LoadOptions wl = lo;
   wl.actors = {"07"};
   wl.activities = {"walk"};
   wl.rate_hz = 60;
-  const ev::Dataset walk =
-      ev::load_dataset(std::string(IMUPOSE_SOURCE_DIR) + "/models/manifests/cmu.yaml", wl);
+  const imupose::dataset::Dataset walk =
+      imupose::dataset::load_dataset(std::string(IMUPOSE_SOURCE_DIR) + "/models/manifests/cmu.yaml", wl);
   ASSERT_EQ(walk.takes.size(), 9u);
   ev::StudyInputs in;
   in.benchmark = &bench;

@@ -1,5 +1,5 @@
 // Fake hidapi: the C API of <hidapi.h> over scripted in-memory devices (see fake_hidapi.hpp).
-#include "fake_hidapi.hpp"
+#include "fakes/fake_hidapi.hpp"
 
 #include <hidapi.h>
 

@@ -6,9 +6,9 @@
 #include <cstdlib>
 #include <string_view>
 
-#include "imupose/bvh.hpp"
-#include "imupose/kinematics.hpp"
-#include "imupose/motion_cleanup.hpp"
+#include "imupose/motion/bvh.hpp"
+#include "imupose/motion/kinematics.hpp"
+#include "imupose/motion/motion_cleanup.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);

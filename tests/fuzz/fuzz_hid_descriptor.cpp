@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <vector>
 
-#include "imupose/hid_descriptor.hpp"
+#include "imupose/sensors/hid_descriptor.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   imupose::HidDescriptor d;

@@ -7,7 +7,7 @@
 #include <cstring>
 #include <vector>
 
-#include "imupose/hub_report.hpp"
+#include "imupose/sensors/hub_report.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   imupose::HubDecoder dec;

@@ -6,8 +6,8 @@
 #include <cstdlib>
 #include <vector>
 
-#include "imupose/estimator.hpp"
-#include "imupose/model_file.hpp"
+#include "imupose/learn/estimator.hpp"
+#include "imupose/model/model_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {

@@ -1,4 +1,3 @@
-// fuzz-libs: imupose_io
 // Fuzz target for the sensor log reader: any input either parses or throws an imupose::Error (never
 // crashes or throws anything else). What parses has valid site indices, finite angles and pitch in
 // [-pi/2, pi/2], and survives a write/read round trip bit-exactly.
@@ -9,7 +8,7 @@
 #include <sstream>
 #include <string>
 
-#include "imupose/error.hpp"
+#include "imupose/core/error.hpp"
 #include "io/sensor_log.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -1,15 +1,2 @@
-# Tests of the imupose_io support library. test_*.cpp: unit tests (one program each);
-# data_*.cpp: tests on the real recordings in $IMUPOSE_DATA_ROOT (label "data"; they skip when absent).
-if(NOT TARGET imupose_io)
-  return()
-endif()
-file(GLOB io_unit_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp")
-foreach(src IN LISTS io_unit_tests)
-  get_filename_component(name "${src}" NAME_WE)
-  imupose_add_gtest(io_${name} SOURCES "${src}" LIBS imupose_io LABELS unit)
-endforeach()
-file(GLOB io_data_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/data_*.cpp")
-foreach(src IN LISTS io_data_tests)
-  get_filename_component(name "${src}" NAME_WE)
-  imupose_add_gtest(io_${name} SOURCES "${src}" LIBS imupose_io LABELS data)
-endforeach()
+imupose_add_gtest(test_io SOURCES test_body_model_yaml.cpp test_csv_table.cpp test_manifest.cpp
+                  test_noise_yaml.cpp test_sensor_log.cpp LIBS imupose::io LABELS unit)

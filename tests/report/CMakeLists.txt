@@ -1,3 +1,1 @@
-if(TARGET imupose_report)
-  imupose_add_gtest(test_report SOURCES test_report.cpp LIBS imupose_report LABELS unit)
-endif()
+imupose_add_gtest(test_report SOURCES test_report.cpp LIBS imupose::report LABELS unit)

@@ -3,7 +3,7 @@
 #include "report/svg_plot.hpp"
 #include "report/xml_check.hpp"
 
-#include <imupose/error.hpp>
+#include "imupose/core/error.hpp"
 
 #include <gtest/gtest.h>
 

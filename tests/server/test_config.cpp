@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "imupose/error.hpp"
+#include "imupose/core/error.hpp"
 #include "server/sensor_factory.hpp"
 
 namespace {

@@ -6,8 +6,8 @@
 #include <cstdio>
 #include <fstream>
 
-#include "imupose/error.hpp"
-#include "imupose/orientation.hpp"
+#include "imupose/core/error.hpp"
+#include "imupose/core/orientation.hpp"
 #include "sensors/replay_source.hpp"
 #include "server/calibration.hpp"
 #include "server/frame_assembler.hpp"

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "../e2e/test_model.hpp"
-#include "imupose/model_file.hpp"
+#include "imupose/model/model_file.hpp"
+#include "support/test_model.hpp"
 
 namespace {
 

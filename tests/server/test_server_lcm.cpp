@@ -5,10 +5,10 @@
 #include <unistd.h>
 #include <lcm/lcm-cpp.hpp>
 
-#include <imupose/pose_t.hpp>
-#include <imupose/sensor_frame_t.hpp>
-#include <imupose/skeleton_t.hpp>
-#include <imupose/status_t.hpp>
+#include "imupose/pose_t.hpp"
+#include "imupose/sensor_frame_t.hpp"
+#include "imupose/skeleton_t.hpp"
+#include "imupose/status_t.hpp"
 
 #include <spdlog/sinks/null_sink.h>
 #include <spdlog/sinks/ostream_sink.h>
@@ -18,10 +18,10 @@
 #include <map>
 #include <sstream>
 
-#include "fake_estimator.hpp"
-#include "imupose/error.hpp"
+#include "imupose/core/error.hpp"
 #include "sensors/replay_source.hpp"
 #include "server/server.hpp"
+#include "support/fake_estimator.hpp"
 
 namespace {
 

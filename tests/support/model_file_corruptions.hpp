@@ -11,9 +11,10 @@
 #include <utility>
 #include <vector>
 
-#include "imupose/detail/crc32.hpp"
-#include "imupose/model.hpp"
-#include "imupose/model_file.hpp"
+#include "imupose/learn/gp_training.hpp"
+#include "imupose/model/detail/crc32.hpp"
+#include "imupose/model/model.hpp"
+#include "imupose/model/model_file.hpp"
 
 namespace imupose::testing {
 

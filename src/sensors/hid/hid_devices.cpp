@@ -7,7 +7,7 @@
 #include <iterator>
 #include <sstream>
 
-#include "imupose/error.hpp"
+#include "imupose/core/error.hpp"
 
 #ifdef IMUPOSE_HID_FAKE
 extern "C" int imupose_fake_hid_report_descriptor(const char* path, unsigned char* buf, std::size_t size);

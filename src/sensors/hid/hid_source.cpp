@@ -15,8 +15,8 @@
 
 #include <cerrno>
 
-#include "imupose/angles.hpp"
-#include "imupose/error.hpp"
+#include "imupose/core/angles.hpp"
+#include "imupose/core/error.hpp"
 
 namespace imupose::hid {
 namespace {

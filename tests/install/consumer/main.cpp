@@ -1,6 +1,6 @@
 // Uses the installed headers the way an embedding application would.
-#include <imupose/detail/crc32.hpp>
-#include <imupose/error.hpp>
+#include "imupose/core/error.hpp"
+#include "imupose/model/detail/crc32.hpp"
 
 #include <cstdio>
 #include <string>

@@ -1,0 +1,96 @@
+// exp() of kernel exponents, in place: the inner loop of every squared-exponential evaluation (the GP
+// kernel, Eq. 1, and the SVM's RBF kernel). Two things on top of Eigen's array exp:
+//
+//  1. Results below 1e-300 are flushed to 0 (inputs are first clamped at -700, so no subnormal number
+//     is ever produced). A kernel value that small carries nothing next to the others (the largest is
+//     alpha², and a frame's pose is a sum of hundreds of them), but each x86 instruction that produces
+//     or consumes a subnormal double takes a microcode assist. Measured on the 6×500 test model: one
+//     GP mean 13.9 µs with the subnormals, 4.7 µs flushed; a GP frame with variance far from the data
+//     36.4 → 14.5 µs (bench_cpu_kernels BM_PredictFrame/far).
+//  2. In builds for baseline x86-64 (SSE2; the portable default) a runtime-dispatched AVX2 loop
+//     computes four lanes at a time with exactly the operations of Eigen's SSE2 pexp (Cephes' Padé
+//     form, no FMA) and the same split of head, packets and scalar tail, so both paths give bitwise the
+//     same numbers: a model's output does not depend on the CPU it runs on (tests/test_cpu_kernels.cpp).
+//     Builds that already target AVX2 (-DIMUPOSE_NATIVE=ON) use Eigen's own exp.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+
+#include "imupose/learn/detail/cpu_dispatch.hpp"
+
+namespace imupose::detail {
+
+/// Exponents are clamped here first: exp(-700) ≈ 1e-304 is still a normal double.
+inline constexpr double kKernelExpClampBelow = -700.0;
+/// Kernel values below this are set to exactly 0.
+inline constexpr double kKernelExpFlushBelow = 1e-300;
+
+/// The portable path: Eigen's vectorised exp (packets of its compile-time ISA, scalar std::exp for a
+/// misaligned head and the tail), then the flush.
+inline void kernel_exp_generic(double* data, Eigen::Index n) noexcept {
+  Eigen::Map<Eigen::ArrayXd> a(data, n);
+  a = a.max(kKernelExpClampBelow).exp();
+  for (Eigen::Index i = 0; i < n; ++i) data[i] = data[i] < kKernelExpFlushBelow ? 0.0 : data[i];
+}
+
+#ifdef IMUPOSE_AVX2_DISPATCH
+/// Four lanes of Eigen's pexp_double as its SSE2 build evaluates it (pmadd = mul then add, pldexp
+/// splitting 2^n into four factors), then the flush. Only called when the CPU has AVX2.
+__attribute__((target("avx2"))) inline __m256d kernel_exp_avx2_lanes(__m256d x) noexcept {
+  const __m256d in = _mm256_max_pd(x, _mm256_set1_pd(kKernelExpClampBelow));
+  x = _mm256_max_pd(_mm256_min_pd(in, _mm256_set1_pd(709.784)), _mm256_set1_pd(-709.784));
+  __m256d fx = _mm256_add_pd(_mm256_mul_pd(_mm256_set1_pd(1.4426950408889634073599), x), _mm256_set1_pd(0.5));
+  fx = _mm256_floor_pd(fx);
+  const __m256d tmp = _mm256_mul_pd(fx, _mm256_set1_pd(0.693145751953125));
+  const __m256d z = _mm256_mul_pd(fx, _mm256_set1_pd(1.42860682030941723212e-6));
+  x = _mm256_sub_pd(_mm256_sub_pd(x, tmp), z);
+  const __m256d x2 = _mm256_mul_pd(x, x);
+  __m256d px = _mm256_set1_pd(1.26177193074810590878e-4);
+  px = _mm256_add_pd(_mm256_mul_pd(px, x2), _mm256_set1_pd(3.02994407707441961300e-2));
+  px = _mm256_add_pd(_mm256_mul_pd(px, x2), _mm256_set1_pd(9.99999999999999999910e-1));
+  px = _mm256_mul_pd(px, x);
+  __m256d qx = _mm256_set1_pd(3.00198505138664455042e-6);
+  qx = _mm256_add_pd(_mm256_mul_pd(qx, x2), _mm256_set1_pd(2.52448340349684104192e-3));
+  qx = _mm256_add_pd(_mm256_mul_pd(qx, x2), _mm256_set1_pd(2.27265548208155028766e-1));
+  qx = _mm256_add_pd(_mm256_mul_pd(qx, x2), _mm256_set1_pd(2.00000000000000000009e0));
+  x = _mm256_div_pd(px, _mm256_sub_pd(qx, px));
+  x = _mm256_add_pd(_mm256_mul_pd(_mm256_set1_pd(2.0), x), _mm256_set1_pd(1.0));
+  // pldexp(x, fx): exponent clamped to ±2099, 2^e = 2^b · 2^b · 2^b · 2^(e-3b) with b = floor(e/4).
+  const __m256d e = _mm256_max_pd(_mm256_min_pd(fx, _mm256_set1_pd(2099.0)), _mm256_set1_pd(-2099.0));
+  const __m128i ei = _mm256_cvtpd_epi32(e);
+  const __m128i b = _mm_srai_epi32(ei, 2);
+  const __m128i rest = _mm_sub_epi32(_mm_sub_epi32(_mm_sub_epi32(ei, b), b), b);
+  const __m256i bias = _mm256_set1_epi64x(1023);
+  const __m256d c =
+      _mm256_castsi256_pd(_mm256_slli_epi64(_mm256_add_epi64(_mm256_cvtepi32_epi64(b), bias), 52));
+  const __m256d c_rest =
+      _mm256_castsi256_pd(_mm256_slli_epi64(_mm256_add_epi64(_mm256_cvtepi32_epi64(rest), bias), 52));
+  __m256d out = _mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(x, c), c), c), c_rest);
+  out = _mm256_max_pd(in, out);  // Eigen's final pmax(ldexp, input) (operands as its _mm_max_pd(b, a))
+  return _mm256_andnot_pd(_mm256_cmp_pd(out, _mm256_set1_pd(kKernelExpFlushBelow), _CMP_LT_OQ), out);
+}
+
+__attribute__((target("avx2"))) inline void kernel_exp_avx2(double* data, Eigen::Index n) noexcept {
+  // Eigen peels one scalar element when the data is not 16-byte aligned; do the same so that every
+  // element takes the same route (packet or scalar) as on the generic path.
+  Eigen::Index i = (reinterpret_cast<std::uintptr_t>(data) % 16 != 0 && n > 0) ? 1 : 0;
+  if (i == 1) kernel_exp_generic(data, 1);
+  for (; i + 4 <= n; i += 4) _mm256_storeu_pd(data + i, kernel_exp_avx2_lanes(_mm256_loadu_pd(data + i)));
+  kernel_exp_generic(data + i, n - i);  // pairs as SSE2 packets, an odd last element as std::exp
+}
+#endif
+
+/// data[i] = exp(data[i]) for n values, flushed to 0 below 1e-300 (see the top of this file).
+inline void kernel_exp(double* data, Eigen::Index n) noexcept {
+#ifdef IMUPOSE_AVX2_DISPATCH
+  if (cpu_has_avx2()) {
+    kernel_exp_avx2(data, n);
+    return;
+  }
+#endif
+  kernel_exp_generic(data, n);
+}
+
+}  // namespace imupose::detail

@@ -1,0 +1,322 @@
+// Training a GP for one activity (paper Section 2.3, Eq. 5): the model type and its prediction are in
+// gp_model.hpp; this header is what training adds on top of it.
+//
+// fit_gp: inputs are standardised per feature (Standardizer, unless disabled), targets are centred by
+// their mean ȳ (Section 2.1), and θ = (α, β, γ) of the SE kernel (Eq. 1), shared by all D outputs, is
+// found by minimising the negative log marginal likelihood (Eq. 5, GpLikelihood) with nonlinear
+// conjugate gradients (minimize_cg, after Rasmussen's minimize.m), from a data-driven start and
+// optional random restarts. The result is the GpModel prediction needs and a fit report.
+#pragma once
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "imupose/core/error.hpp"
+#include "imupose/core/standardizer.hpp"
+#include "imupose/learn/cg_minimizer.hpp"
+#include "imupose/learn/gp_likelihood.hpp"
+#include "imupose/learn/gp_model.hpp"
+#include "imupose/learn/se_kernel.hpp"
+
+namespace imupose {
+
+struct GpFitOptions {
+  KernelKind kernel = KernelKind::kIsotropic;
+  bool standardize_inputs = true;
+  /// Starting θ (standardised input space). Default: from the data (see fit_gp).
+  std::optional<SeKernelParams> initial;
+  /// false: use `initial` (or the data-driven start) as the final θ without optimisation.
+  bool optimize = true;
+  /// Lower bound on γ: γ ≥ max(min_gamma, min_gamma_fraction · s_y), s_y = RMS standard deviation of
+  /// the targets. On clean, time-correlated frames (mocap with noise-free virtual sensors) the
+  /// likelihood otherwise prefers a tiny γ and a short β, i.e. it interpolates neighbouring frames and
+  /// generalises worse than with a little noise. Enforced by the reparameterisation
+  /// γ² = γ_min² + exp(2u), so the optimiser stays unconstrained. Set both to 0 for the pure ML fit.
+  double min_gamma = 0.0;
+  double min_gamma_fraction = 1e-2;
+  /// Additional CG runs from perturbed starting points (log θ + N(0, restart_spread²)); best NLL wins.
+  int restarts = 0;
+  double restart_spread = 1.0;
+  std::uint64_t seed = 1;
+  /// CG limits and tolerances. The effective gradient tolerance is
+  /// max(cg.gradient_tolerance, relative_gradient_tolerance · M · D): the NLL is a sum over M·D terms,
+  /// so its gradient and curvature grow with M·D and an absolute tolerance would be needlessly strict
+  /// for large problems (a remaining gradient g changes the NLL by about g²/(2·curvature)).
+  CgOptions cg{200, 600, 1e-6, 1e-12, 1.0};
+  double relative_gradient_tolerance = 1e-6;
+  /// Jitter ladder for a failing Cholesky factorisation: 0, then relative_jitter_start · s, ×10 per step
+  /// up to relative_jitter_max · s, with s = α² + γ² (the diagonal of K). Beyond: NumericalError.
+  double relative_jitter_start = 1e-10;
+  double relative_jitter_max = 1e-4;
+};
+
+struct GpFitReport {
+  std::string activity;
+  int iterations = 0;   ///< CG line searches (all runs)
+  int evaluations = 0;  ///< likelihood evaluations (all runs)
+  int restarts = 0;     ///< additional runs done
+  double nll = 0.0;     ///< final NLL (Eq. 5 with constant, D/2·log|K|)
+  double initial_nll = 0.0;
+  double gradient_norm = 0.0;  ///< |∂NLL/∂log θ| at the result (γ-bound coordinate, see GpFitOptions)
+  bool converged = false;
+  std::string stop_reason;  ///< cg_stop_name() of the best run, or "not_optimized"
+  double jitter = 0.0;      ///< absolute jitter added to K's diagonal (0 if none needed)
+  double seconds = 0.0;
+  double gamma_lower_bound = 0.0;
+  SeKernelParams params;  ///< θ found (standardised input space)
+};
+
+struct GpFitResult {
+  GpModel model;
+  GpFitReport report;
+};
+
+namespace detail {
+
+inline void validate_training_data(const Eigen::Ref<const Eigen::MatrixXd>& x,
+                                   const Eigen::Ref<const Eigen::MatrixXd>& y, const std::string& who) {
+  if (x.rows() != y.rows())
+    throw InvalidArgument(who + ": X has " + std::to_string(x.rows()) + " rows but Y has " +
+                          std::to_string(y.rows()));
+  if (x.rows() < 2)
+    throw InvalidArgument(who + ": need at least 2 training rows, got " + std::to_string(x.rows()));
+  if (x.cols() < 1) throw InvalidArgument(who + ": X has no feature columns");
+  if (y.cols() < 1) throw InvalidArgument(who + ": Y has no target columns");
+  for (Eigen::Index c = 0; c < x.cols(); ++c)
+    for (Eigen::Index r = 0; r < x.rows(); ++r)
+      if (!std::isfinite(x(r, c)))
+        throw InvalidArgument(who + ": X(" + std::to_string(r) + ", " + std::to_string(c) +
+                              ") is NaN or Inf");
+  for (Eigen::Index c = 0; c < y.cols(); ++c)
+    for (Eigen::Index r = 0; r < y.rows(); ++r)
+      if (!std::isfinite(y(r, c)))
+        throw InvalidArgument(who + ": Y(" + std::to_string(r) + ", " + std::to_string(c) +
+                              ") is NaN or Inf");
+}
+
+/// Reproducible standard normal from a 64-bit LCG/xorshift (std::normal_distribution is not portable).
+class NormalStream {
+ public:
+  explicit NormalStream(std::uint64_t seed) : state_(seed * 0x9E3779B97F4A7C15ULL + 1) {}
+  double next() {
+    const double u1 = (static_cast<double>(bits() >> 11U) + 0.5) * 0x1.0p-53;
+    const double u2 = (static_cast<double>(bits() >> 11U) + 0.5) * 0x1.0p-53;
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * 3.14159265358979323846 * u2);
+  }
+
+ private:
+  std::uint64_t bits() {  // splitmix64
+    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ULL);
+    z = (z ^ (z >> 30U)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27U)) * 0x94D049BB133111EBULL;
+    return z ^ (z >> 31U);
+  }
+  std::uint64_t state_;
+};
+
+/// Data-driven start: β = median distance between (a deterministic subsample of) the standardised
+/// inputs (per input for ARD: median |Δ_k|), α² = mean target variance, γ = max(0.3·α, γ_min·1.5)
+/// (a moderate noise share; the optimiser moves it).
+inline SeKernelParams initial_params(const Eigen::MatrixXd& xs, const Eigen::MatrixXd& yc, KernelKind kind,
+                                     double gamma_min) {
+  const Eigen::Index m = xs.rows();
+  const Eigen::Index d = xs.cols();
+  const Eigen::Index step = std::max<Eigen::Index>(1, m / 64);
+  std::vector<double> dist;
+  std::vector<std::vector<double>> per_dim(static_cast<std::size_t>(d));
+  for (Eigen::Index i = 0; i < m; i += step) {
+    for (Eigen::Index j = i + step; j < m; j += step) {
+      dist.push_back((xs.row(i) - xs.row(j)).norm());
+      for (Eigen::Index k = 0; k < d; ++k)
+        per_dim[static_cast<std::size_t>(k)].push_back(std::abs(xs(i, k) - xs(j, k)));
+    }
+  }
+  auto median = [](std::vector<double>& v) {
+    if (v.empty()) return 1.0;
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    const double med = v[v.size() / 2];
+    return med > 1e-12 ? med : 1.0;
+  };
+  const double var = std::max(yc.array().square().mean(), 1e-12);
+  const double alpha = std::sqrt(var);
+  const double gamma = std::max(0.3 * alpha, 1.5 * gamma_min);
+  if (kind == KernelKind::kArd) {
+    Eigen::VectorXd beta(d);
+    // ARD length-scales: per-dimension median spread times sqrt(d), so the kernel starts as wide as the
+    // isotropic one.
+    for (Eigen::Index k = 0; k < d; ++k)
+      beta(k) = median(per_dim[static_cast<std::size_t>(k)]) * std::sqrt(static_cast<double>(d));
+    return SeKernelParams::ard(alpha, beta, gamma);
+  }
+  return SeKernelParams::isotropic(alpha, median(dist), gamma);
+}
+
+/// Factorises K = K_f + (γ² + jitter)·I, stepping jitter through the ladder of GpFitOptions.
+/// Returns the jitter used; throws NumericalError beyond the bound.
+inline double factorize_with_jitter(const SeKernelParams& p, const Eigen::MatrixXd& xs, double first_jitter,
+                                    const GpFitOptions& opt, Eigen::MatrixXd& chol, const std::string& who) {
+  const Eigen::MatrixXd k = se_kernel_matrix(p, xs);
+  const double s = std::exp(2.0 * p.log_alpha) + std::exp(2.0 * p.log_gamma);
+  double jitter = first_jitter;
+  const double max_jitter = opt.relative_jitter_max * s;
+  while (true) {
+    chol = k;
+    chol.diagonal().array() += jitter;
+    Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Lower> llt(chol);
+    if (llt.info() == Eigen::Success && chol.diagonal().allFinite() && (chol.diagonal().array() > 0).all()) {
+      chol.triangularView<Eigen::StrictlyUpper>().setZero();
+      return jitter;
+    }
+    const double next = jitter == 0.0 ? opt.relative_jitter_start * s : jitter * 10.0;
+    if (next > max_jitter * (1 + 1e-12))
+      throw NumericalError(who + ": Cholesky factorisation of K failed even with jitter " +
+                           std::to_string(jitter) + " (bound " + std::to_string(max_jitter) +
+                           " = relative_jitter_max " + std::to_string(opt.relative_jitter_max) +
+                           " x (alpha^2 + gamma^2)); inputs may be duplicated with gamma ~ 0");
+    jitter = next;
+  }
+}
+
+}  // namespace detail
+
+/// Builds the model at a fixed θ (standardised input space) without optimisation. `x` raw inputs, `y`
+/// targets, `standardizer` fitted beforehand (Standardizer::identity for none).
+inline GpModel make_gp_model(const std::string& activity, const Eigen::Ref<const Eigen::MatrixXd>& x,
+                             const Eigen::Ref<const Eigen::MatrixXd>& y, const SeKernelParams& params,
+                             const Standardizer& standardizer, const GpFitOptions& opt = {},
+                             double first_jitter = 0.0) {
+  const std::string who = "GP '" + activity + "'";
+  detail::validate_training_data(x, y, who);
+  params.validate(x.cols());
+  GpModel m;
+  m.activity = activity;
+  m.params = params;
+  m.input_standardizer = standardizer;
+  m.x_train = standardizer.apply(x);
+  m.y_mean = y.colwise().mean().transpose();
+  m.jitter = detail::factorize_with_jitter(params, m.x_train, first_jitter, opt, m.chol_lower, who);
+  m.weights = y.rowwise() - m.y_mean.transpose();
+  m.chol_lower.triangularView<Eigen::Lower>().solveInPlace(m.weights);
+  m.chol_lower.triangularView<Eigen::Lower>().transpose().solveInPlace(m.weights);
+  return m;
+}
+
+/// Trains one activity's GP: validates (NaN/Inf, row mismatch, < 2 rows → InvalidArgument), standardises,
+/// centres, minimises the NLL over log θ with CG (plus optional restarts), and factorises K at the optimum.
+inline GpFitResult fit_gp(const std::string& activity, const Eigen::Ref<const Eigen::MatrixXd>& x,
+                          const Eigen::Ref<const Eigen::MatrixXd>& y, const GpFitOptions& opt = {}) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string who = "GP '" + activity + "'";
+  detail::validate_training_data(x, y, who);
+  if (opt.min_gamma < 0 || opt.min_gamma_fraction < 0 || !std::isfinite(opt.min_gamma) ||
+      !std::isfinite(opt.min_gamma_fraction))
+    throw InvalidArgument(who + ": min_gamma and min_gamma_fraction must be finite and >= 0");
+  if (opt.restarts < 0) throw InvalidArgument(who + ": restarts must be >= 0");
+  const Standardizer stdz = Standardizer::fit(x, opt.standardize_inputs);
+  const Eigen::MatrixXd xs = stdz.apply(x);
+  const Eigen::VectorXd y_mean = y.colwise().mean().transpose();
+  const Eigen::MatrixXd yc = y.rowwise() - y_mean.transpose();
+  const double s_y = std::sqrt(yc.array().square().mean());
+  const double gamma_min = std::max(opt.min_gamma, opt.min_gamma_fraction * s_y);
+
+  SeKernelParams start = opt.initial ? *opt.initial : detail::initial_params(xs, yc, opt.kernel, gamma_min);
+  if (opt.initial && opt.initial->kind != opt.kernel && opt.optimize)
+    throw InvalidArgument(who + ": initial θ kernel kind differs from GpFitOptions::kernel");
+  start.validate(x.cols());
+  if (opt.optimize && start.gamma() <= gamma_min) start.log_gamma = std::log(gamma_min * 1.5);
+
+  GpFitReport rep;
+  rep.activity = activity;
+  rep.gamma_lower_bound = gamma_min;
+  GpLikelihood lik(xs, yc, start.kind);
+  const double g2min = gamma_min * gamma_min;
+
+  // Optimisation coordinates u: θ's vector with the last entry replaced by u, γ² = γ_min² + exp(2u).
+  auto to_u = [&](const SeKernelParams& p) {
+    Eigen::VectorXd u = p.to_vector();
+    const double g2 = std::exp(2.0 * p.log_gamma);
+    u(u.size() - 1) = 0.5 * std::log(std::max(g2 - g2min, 1e-300));
+    return u;
+  };
+  auto from_u = [&](const Eigen::VectorXd& u) {
+    Eigen::VectorXd v = u;
+    v(v.size() - 1) = 0.5 * std::log(g2min + std::exp(2.0 * u(u.size() - 1)));
+    return SeKernelParams::from_vector(start.kind, v);
+  };
+
+  // Jitter for the whole optimisation: the smallest ladder step that factorises K at the start.
+  double jitter = 0.0;
+  {
+    Eigen::MatrixXd chol;
+    jitter = detail::factorize_with_jitter(start, xs, 0.0, opt, chol, who);
+  }
+
+  Eigen::VectorXd grad_theta;
+  auto objective = [&](const Eigen::VectorXd& u, Eigen::VectorXd& grad) {
+    const SeKernelParams p = from_u(u);
+    if (!p.to_vector().allFinite()) {
+      grad.setConstant(u.size(), std::numeric_limits<double>::quiet_NaN());
+      return std::numeric_limits<double>::infinity();
+    }
+    const double f = lik.evaluate(p, &grad_theta, jitter);
+    grad = grad_theta;
+    // Chain rule for the γ coordinate: d log γ / du = exp(2u) / (γ_min² + exp(2u)).
+    const double e2u = std::exp(2.0 * u(u.size() - 1));
+    grad(grad.size() - 1) *= e2u / (g2min + e2u);
+    return f;
+  };
+
+  SeKernelParams best = start;
+  {
+    Eigen::VectorXd g;
+    rep.initial_nll = objective(to_u(start), g);
+    rep.nll = rep.initial_nll;
+    rep.gradient_norm = g.norm();
+  }
+  rep.stop_reason = "not_optimized";
+  if (opt.optimize) {
+    detail::NormalStream normal(opt.seed);
+    CgOptions cg = opt.cg;
+    cg.gradient_tolerance = std::max(
+        cg.gradient_tolerance, opt.relative_gradient_tolerance * static_cast<double>(x.rows() * y.cols()));
+    double best_f = std::numeric_limits<double>::infinity();
+    for (int run = 0; run <= opt.restarts; ++run) {
+      Eigen::VectorXd u0 = to_u(start);
+      if (run > 0) {
+        for (Eigen::Index i = 0; i < u0.size(); ++i) u0(i) += opt.restart_spread * normal.next();
+      }
+      const CgResult r = minimize_cg(objective, u0, cg);
+      rep.iterations += r.iterations;
+      rep.evaluations += r.evaluations;
+      if (run > 0) ++rep.restarts;
+      if (std::isfinite(r.f) && r.f < best_f) {
+        best_f = r.f;
+        best = from_u(r.x);
+        rep.nll = r.f;
+        rep.gradient_norm = r.gradient_norm();
+        rep.converged = r.converged();
+        rep.stop_reason = cg_stop_name(r.stop);
+      }
+    }
+    if (!std::isfinite(best_f))
+      throw NumericalError(who + ": the likelihood is not finite at any point the optimiser tried");
+  }
+  GpFitResult res;
+  res.model = make_gp_model(activity, x, y, best, stdz, opt, jitter);
+  rep.jitter = res.model.jitter;
+  rep.params = best;
+  rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  res.report = rep;
+  return res;
+}
+
+}  // namespace imupose

@@ -1,0 +1,489 @@
+// Binary C-SVC with an RBF kernel, solved by SMO with second-order working-set selection.
+//
+// Dual problem (y_i in {-1,+1}, K(a,b) = exp(-gamma*|a-b|^2), Q_ij = y_i y_j K(x_i, x_j)):
+//
+//     min_alpha  f(alpha) = 1/2 alpha' Q alpha - e' alpha
+//     s.t.       0 <= alpha_i <= C_i,   y' alpha = 0,
+//
+// with C_i = C * positive_weight for y_i = +1 and C * negative_weight for y_i = -1. The solver is the
+// algorithm of libsvm's Solver class (Chang & Lin), i.e. decomposition with two-variable subproblems
+// where the pair (i, j) is chosen by WSS 3 of Fan, Chen & Lin, "Working set selection using second
+// order information for training SVM", JMLR 6 (2005): i maximises -y_i grad_i over I_up, j minimises the
+// second-order decrease -(b_ij^2)/a_ij over I_low with b_ij > 0. It stops when the maximal violation
+// m(alpha) - M(alpha) < epsilon (Fan-Chen-Lin Eq. 11), and uses libsvm's shrinking heuristic: variables
+// that sit at a bound and are unlikely to move are removed from the active set; when the violation
+// first falls below 10*epsilon all variables are restored (gradient reconstructed from G_bar), and
+// before the final stop the full gradient is reconstructed and the stopping test is repeated on the
+// whole set, so shrinking never changes which optimality condition the returned solution satisfies.
+//
+// Conventions: the decision function is f(x) = sum_i alpha_i y_i K(x_i, x) + b. libsvm stores
+// rho = -b (its decision value is sum - rho); SmoResult::b is ours, SmoResult::rho() gives libsvm's.
+//
+// Differences from libsvm, on purpose: kernel rows are stored in double (libsvm: float), so the
+// gradient and the KKT conditions are exact to rounding; samples are dense row-major vectors and a row
+// is computed with |a-b|^2 directly (never negative, exactly 0 on the diagonal). Everything is
+// deterministic: the same input gives bit-identical output (no threads, no randomness; ties in the
+// working-set selection resolve as in libsvm, to the later index).
+#pragma once
+
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "imupose/core/error.hpp"
+#include "imupose/learn/detail/kernel_row_cache.hpp"
+
+namespace imupose {
+
+struct SmoOptions {
+  double c = 1.0;                         ///< box constraint C (> 0)
+  double gamma = 1.0;                     ///< RBF kernel width gamma (> 0), k = exp(-gamma |a-b|^2)
+  double epsilon = 1e-3;                  ///< stopping tolerance on m(alpha) - M(alpha) (libsvm -e)
+  double positive_weight = 1.0;           ///< C multiplier for y = +1 (libsvm -w1)
+  double negative_weight = 1.0;           ///< C multiplier for y = -1 (libsvm -w-1)
+  std::size_t cache_bytes = 100U << 20U;  ///< kernel-row cache budget (raised to two full rows)
+  bool shrinking = true;                  ///< libsvm -h
+  std::int64_t max_iterations = 0;        ///< 0: libsvm's default max(10^7, 100 l)
+};
+
+struct SmoResult {
+  Eigen::VectorXd alpha;   ///< dual variables in the input order, 0 <= alpha_i <= C_i
+  double b = 0.0;          ///< bias of f(x) = sum alpha_i y_i K(x_i, x) + b
+  double objective = 0.0;  ///< dual objective 1/2 alpha'Q alpha - e'alpha at the solution
+  std::int64_t iterations = 0;
+  bool hit_iteration_limit = false;          ///< true: stopped by max_iterations, not by the epsilon test
+  double final_violation = 0.0;              ///< m(alpha) - M(alpha) over all variables at return
+  Eigen::Index support_vectors = 0;          ///< alpha_i > 0
+  Eigen::Index bounded_support_vectors = 0;  ///< alpha_i == C_i
+  [[nodiscard]] double rho() const noexcept { return -b; }  ///< libsvm's convention
+};
+
+/// RBF kernel exp(-gamma |a-b|^2).
+template <typename A, typename B>
+double rbf_kernel(const Eigen::MatrixBase<A>& a, const Eigen::MatrixBase<B>& b, double gamma) {
+  return std::exp(-gamma * (a - b).squaredNorm());
+}
+
+namespace detail {
+
+/// libsvm's Solver specialised to C-SVC with an RBF kernel on dense features.
+class SmoSolver {
+ public:
+  SmoSolver(const Eigen::Ref<const Eigen::MatrixXd>& x, const Eigen::Ref<const Eigen::VectorXi>& y,
+            const SmoOptions& opt)
+      : l_(static_cast<std::size_t>(x.rows())),
+        opt_(opt),
+        x_(x),
+        y_(l_),
+        alpha_(l_, 0.0),
+        g_(l_),
+        g_bar_(l_, 0.0),
+        status_(l_, kLower),
+        active_set_(l_),
+        qd_(l_, 1.0),
+        tmp_(static_cast<Eigen::Index>(l_)),
+        cache_(l_, opt.cache_bytes) {
+    for (std::size_t i = 0; i < l_; ++i) {
+      y_[i] = static_cast<signed char>(y(static_cast<Eigen::Index>(i)) > 0 ? 1 : -1);
+      active_set_[i] = i;
+    }
+    c_pos_ = opt.c * opt.positive_weight;
+    c_neg_ = opt.c * opt.negative_weight;
+    active_size_ = l_;
+  }
+
+  SmoResult solve() {
+    // Gradient of f at alpha = 0 is -e; G_bar (sum over upper-bounded j of C_j Q_ij) is 0.
+    std::fill(g_.begin(), g_.end(), -1.0);
+    const std::int64_t l64 = static_cast<std::int64_t>(l_);
+    const std::int64_t max_iter =
+        opt_.max_iterations > 0 ? opt_.max_iterations : std::max<std::int64_t>(10000000, 100 * l64);
+    std::int64_t iter = 0;
+    std::int64_t counter = std::min<std::int64_t>(l64, 1000) + 1;
+    while (iter < max_iter) {
+      if (--counter == 0) {
+        counter = std::min<std::int64_t>(l64, 1000);
+        if (opt_.shrinking) do_shrinking();
+      }
+      std::size_t i = 0;
+      std::size_t j = 0;
+      if (!select_working_set(i, j)) {
+        // Optimal on the active set: reconstruct the whole gradient and test again on all variables.
+        reconstruct_gradient();
+        active_size_ = l_;
+        if (!select_working_set(i, j)) break;
+        counter = 1;  // shrink again at the next iteration
+      }
+      ++iter;
+      update_pair(i, j);
+    }
+    SmoResult r;
+    r.hit_iteration_limit = iter >= max_iter;
+    if (active_size_ < l_) {
+      reconstruct_gradient();
+      active_size_ = l_;
+    }
+    r.iterations = iter;
+    r.b = -calculate_rho();
+    r.final_violation = violation();
+    double v = 0.0;
+    for (std::size_t i = 0; i < l_; ++i) v += alpha_[i] * (g_[i] - 1.0);  // f = 1/2 a'(G + p), p = -e
+    r.objective = v / 2.0;
+    r.alpha.resize(static_cast<Eigen::Index>(l_));
+    for (std::size_t i = 0; i < l_; ++i) {
+      r.alpha(static_cast<Eigen::Index>(active_set_[i])) = alpha_[i];
+      if (alpha_[i] > 0.0) ++r.support_vectors;
+      if (status_[i] == kUpper) ++r.bounded_support_vectors;
+    }
+    return r;
+  }
+
+ private:
+  enum Status : unsigned char { kLower, kUpper, kFree };
+  static constexpr double kTau = 1e-12;  // libsvm TAU: guards a non-positive a_ij
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
+
+  [[nodiscard]] double c_of(std::size_t i) const { return y_[i] > 0 ? c_pos_ : c_neg_; }
+  void update_status(std::size_t i) {
+    if (alpha_[i] >= c_of(i))
+      status_[i] = kUpper;
+    else if (alpha_[i] <= 0)
+      status_[i] = kLower;
+    else
+      status_[i] = kFree;
+  }
+  [[nodiscard]] bool upper(std::size_t i) const { return status_[i] == kUpper; }
+  [[nodiscard]] bool lower(std::size_t i) const { return status_[i] == kLower; }
+  [[nodiscard]] bool is_free(std::size_t i) const { return status_[i] == kFree; }
+
+  /// Row i of Q over the first len (permuted) indices. Pointer valid until the second-next get_q.
+  const double* get_q(std::size_t i, std::size_t len) {
+    std::size_t have = 0;
+    double* row = cache_.get(i, len, have);
+    if (have < len) {
+      const Eigen::Index a = static_cast<Eigen::Index>(have);
+      const Eigen::Index n = static_cast<Eigen::Index>(len - have);
+      const auto xi = x_.row(static_cast<Eigen::Index>(i));
+      tmp_.head(n) = -opt_.gamma * (x_.middleRows(a, n).rowwise() - xi).rowwise().squaredNorm().array();
+      tmp_.head(n) = tmp_.head(n).exp();
+      const double yi = y_[i];
+      for (Eigen::Index k = 0; k < n; ++k)
+        row[a + k] = yi * static_cast<double>(y_[have + static_cast<std::size_t>(k)]) * tmp_(k);
+    }
+    return row;
+  }
+
+  void swap_index(std::size_t i, std::size_t j) {
+    cache_.swap_index(i, j);
+    std::swap(y_[i], y_[j]);
+    std::swap(g_[i], g_[j]);
+    std::swap(status_[i], status_[j]);
+    std::swap(alpha_[i], alpha_[j]);
+    std::swap(active_set_[i], active_set_[j]);
+    std::swap(g_bar_[i], g_bar_[j]);
+    x_.row(static_cast<Eigen::Index>(i)).swap(x_.row(static_cast<Eigen::Index>(j)));
+    // qd_ is 1 for every RBF sample; nothing to swap.
+  }
+
+  /// Fan-Chen-Lin WSS 3 (libsvm select_working_set). Returns false when optimal within epsilon.
+  bool select_working_set(std::size_t& out_i, std::size_t& out_j) {
+    double gmax = -kInf;
+    double gmax2 = -kInf;
+    std::ptrdiff_t gmax_idx = -1;
+    std::ptrdiff_t gmin_idx = -1;
+    double obj_diff_min = kInf;
+    for (std::size_t t = 0; t < active_size_; ++t) {
+      if (y_[t] > 0) {
+        if (!upper(t) && -g_[t] >= gmax) {
+          gmax = -g_[t];
+          gmax_idx = static_cast<std::ptrdiff_t>(t);
+        }
+      } else if (!lower(t) && g_[t] >= gmax) {
+        gmax = g_[t];
+        gmax_idx = static_cast<std::ptrdiff_t>(t);
+      }
+    }
+    const double* q_i = nullptr;
+    std::size_t i = 0;
+    if (gmax_idx != -1) {
+      i = static_cast<std::size_t>(gmax_idx);
+      q_i = get_q(i, active_size_);
+    }
+    for (std::size_t j = 0; j < active_size_; ++j) {
+      if (y_[j] > 0) {
+        if (!lower(j)) {
+          const double grad_diff = gmax + g_[j];
+          if (g_[j] >= gmax2) gmax2 = g_[j];
+          if (grad_diff > 0) {
+            const double quad = qd_[i] + qd_[j] - 2.0 * y_[i] * q_i[j];
+            const double obj_diff = -(grad_diff * grad_diff) / (quad > 0 ? quad : kTau);
+            if (obj_diff <= obj_diff_min) {
+              gmin_idx = static_cast<std::ptrdiff_t>(j);
+              obj_diff_min = obj_diff;
+            }
+          }
+        }
+      } else if (!upper(j)) {
+        const double grad_diff = gmax - g_[j];
+        if (-g_[j] >= gmax2) gmax2 = -g_[j];
+        if (grad_diff > 0) {
+          const double quad = qd_[i] + qd_[j] + 2.0 * y_[i] * q_i[j];
+          const double obj_diff = -(grad_diff * grad_diff) / (quad > 0 ? quad : kTau);
+          if (obj_diff <= obj_diff_min) {
+            gmin_idx = static_cast<std::ptrdiff_t>(j);
+            obj_diff_min = obj_diff;
+          }
+        }
+      }
+    }
+    if (gmax + gmax2 < opt_.epsilon || gmin_idx == -1) return false;
+    out_i = i;
+    out_j = static_cast<std::size_t>(gmin_idx);
+    return true;
+  }
+
+  /// Solves the two-variable subproblem analytically and updates G and G_bar (libsvm Solve body).
+  void update_pair(std::size_t i, std::size_t j) {
+    const double* q_i = get_q(i, active_size_);
+    const double* q_j = get_q(j, active_size_);
+    const double c_i = c_of(i);
+    const double c_j = c_of(j);
+    const double old_ai = alpha_[i];
+    const double old_aj = alpha_[j];
+    double& ai = alpha_[i];
+    double& aj = alpha_[j];
+    if (y_[i] != y_[j]) {
+      double quad = qd_[i] + qd_[j] + 2 * q_i[j];
+      if (quad <= 0) quad = kTau;
+      const double delta = (-g_[i] - g_[j]) / quad;
+      const double diff = ai - aj;
+      ai += delta;
+      aj += delta;
+      if (diff > 0) {
+        if (aj < 0) {
+          aj = 0;
+          ai = diff;
+        }
+      } else if (ai < 0) {
+        ai = 0;
+        aj = -diff;
+      }
+      if (diff > c_i - c_j) {
+        if (ai > c_i) {
+          ai = c_i;
+          aj = c_i - diff;
+        }
+      } else if (aj > c_j) {
+        aj = c_j;
+        ai = c_j + diff;
+      }
+    } else {
+      double quad = qd_[i] + qd_[j] - 2 * q_i[j];
+      if (quad <= 0) quad = kTau;
+      const double delta = (g_[i] - g_[j]) / quad;
+      const double sum = ai + aj;
+      ai -= delta;
+      aj += delta;
+      if (sum > c_i) {
+        if (ai > c_i) {
+          ai = c_i;
+          aj = sum - c_i;
+        }
+      } else if (aj < 0) {
+        aj = 0;
+        ai = sum;
+      }
+      if (sum > c_j) {
+        if (aj > c_j) {
+          aj = c_j;
+          ai = sum - c_j;
+        }
+      } else if (ai < 0) {
+        ai = 0;
+        aj = sum;
+      }
+    }
+    const double dai = ai - old_ai;
+    const double daj = aj - old_aj;
+    for (std::size_t k = 0; k < active_size_; ++k) g_[k] += q_i[k] * dai + q_j[k] * daj;
+
+    const bool ui = upper(i);
+    const bool uj = upper(j);
+    update_status(i);
+    update_status(j);
+    if (ui != upper(i)) {
+      const double* qi_full = get_q(i, l_);
+      const double s = ui ? -c_i : c_i;
+      for (std::size_t k = 0; k < l_; ++k) g_bar_[k] += s * qi_full[k];
+    }
+    if (uj != upper(j)) {
+      const double* qj_full = get_q(j, l_);
+      const double s = uj ? -c_j : c_j;
+      for (std::size_t k = 0; k < l_; ++k) g_bar_[k] += s * qj_full[k];
+    }
+  }
+
+  /// Recomputes G for the inactive variables from G_bar and the free variables (libsvm).
+  void reconstruct_gradient() {
+    if (active_size_ == l_) return;
+    for (std::size_t j = active_size_; j < l_; ++j) g_[j] = g_bar_[j] - 1.0;
+    std::size_t nr_free = 0;
+    for (std::size_t j = 0; j < active_size_; ++j)
+      if (is_free(j)) ++nr_free;
+    // Pick the loop order that touches fewer kernel entries (libsvm's heuristic).
+    if (nr_free * l_ > 2 * active_size_ * (l_ - active_size_)) {
+      for (std::size_t i = active_size_; i < l_; ++i) {
+        const double* q_i = get_q(i, active_size_);
+        for (std::size_t j = 0; j < active_size_; ++j)
+          if (is_free(j)) g_[i] += alpha_[j] * q_i[j];
+      }
+    } else {
+      for (std::size_t i = 0; i < active_size_; ++i) {
+        if (!is_free(i)) continue;
+        const double* q_i = get_q(i, l_);
+        const double a = alpha_[i];
+        for (std::size_t j = active_size_; j < l_; ++j) g_[j] += a * q_i[j];
+      }
+    }
+  }
+
+  [[nodiscard]] bool be_shrunk(std::size_t i, double gmax1, double gmax2) const {
+    if (upper(i)) return y_[i] > 0 ? -g_[i] > gmax1 : -g_[i] > gmax2;
+    if (lower(i)) return y_[i] > 0 ? g_[i] > gmax2 : g_[i] > gmax1;
+    return false;
+  }
+
+  void do_shrinking() {
+    double gmax1 = -kInf;  // max { -y_i grad_i : i in I_up }
+    double gmax2 = -kInf;  // max {  y_i grad_i : i in I_low }
+    for (std::size_t i = 0; i < active_size_; ++i) {
+      if (y_[i] > 0) {
+        if (!upper(i)) gmax1 = std::max(gmax1, -g_[i]);
+        if (!lower(i)) gmax2 = std::max(gmax2, g_[i]);
+      } else {
+        if (!upper(i)) gmax2 = std::max(gmax2, -g_[i]);
+        if (!lower(i)) gmax1 = std::max(gmax1, g_[i]);
+      }
+    }
+    if (!unshrink_ && gmax1 + gmax2 <= opt_.epsilon * 10) {
+      unshrink_ = true;
+      reconstruct_gradient();
+      active_size_ = l_;
+    }
+    for (std::size_t i = 0; i < active_size_; ++i) {
+      if (!be_shrunk(i, gmax1, gmax2)) continue;
+      --active_size_;
+      while (active_size_ > i) {
+        if (!be_shrunk(active_size_, gmax1, gmax2)) {
+          swap_index(i, active_size_);
+          break;
+        }
+        --active_size_;
+      }
+    }
+  }
+
+  /// libsvm calculate_rho: mean of y_i G_i over free variables, else midpoint of the feasible range.
+  [[nodiscard]] double calculate_rho() const {
+    std::size_t nr_free = 0;
+    double ub = kInf;
+    double lb = -kInf;
+    double sum_free = 0;
+    for (std::size_t i = 0; i < active_size_; ++i) {
+      const double yg = y_[i] * g_[i];
+      if (upper(i)) {
+        if (y_[i] < 0)
+          ub = std::min(ub, yg);
+        else
+          lb = std::max(lb, yg);
+      } else if (lower(i)) {
+        if (y_[i] > 0)
+          ub = std::min(ub, yg);
+        else
+          lb = std::max(lb, yg);
+      } else {
+        ++nr_free;
+        sum_free += yg;
+      }
+    }
+    return nr_free > 0 ? sum_free / static_cast<double>(nr_free) : (ub + lb) / 2;
+  }
+
+  /// m(alpha) - M(alpha) over the active set (the quantity the stopping test compares to epsilon).
+  [[nodiscard]] double violation() const {
+    double up = -kInf;
+    double low = -kInf;
+    for (std::size_t t = 0; t < active_size_; ++t) {
+      if (y_[t] > 0) {
+        if (!upper(t)) up = std::max(up, -g_[t]);
+        if (!lower(t)) low = std::max(low, g_[t]);
+      } else {
+        if (!lower(t)) up = std::max(up, g_[t]);
+        if (!upper(t)) low = std::max(low, -g_[t]);
+      }
+    }
+    return std::isfinite(up + low) ? up + low : 0.0;
+  }
+
+  std::size_t l_;
+  SmoOptions opt_;
+  // Samples in the current permuted order (libsvm swaps its x pointers; we swap the d values), row
+  // major so a kernel row is a contiguous sweep.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> x_;
+  std::vector<signed char> y_;
+  std::vector<double> alpha_;
+  std::vector<double> g_;
+  std::vector<double> g_bar_;
+  std::vector<Status> status_;
+  std::vector<std::size_t> active_set_;
+  std::vector<double> qd_;
+  Eigen::ArrayXd tmp_;
+  KernelRowCache cache_;
+  double c_pos_ = 0;
+  double c_neg_ = 0;
+  std::size_t active_size_ = 0;
+  bool unshrink_ = false;
+};
+
+}  // namespace detail
+
+/// Trains one binary C-SVC. `x`: one sample per row (already standardised); `y`: +1 / -1 per row.
+/// Throws InvalidArgument on empty input, size mismatch, NaN/Inf, labels other than +-1, a missing
+/// class, or non-positive C, gamma, epsilon, weights.
+inline SmoResult solve_csvc(const Eigen::Ref<const Eigen::MatrixXd>& x,
+                            const Eigen::Ref<const Eigen::VectorXi>& y, const SmoOptions& options = {}) {
+  if (x.rows() == 0 || x.cols() == 0)
+    throw InvalidArgument("solve_csvc: empty training set (" + std::to_string(x.rows()) + "x" +
+                          std::to_string(x.cols()) + ")");
+  if (y.size() != x.rows())
+    throw InvalidArgument("solve_csvc: " + std::to_string(x.rows()) + " samples but " +
+                          std::to_string(y.size()) + " labels");
+  if (!x.allFinite()) throw InvalidArgument("solve_csvc: features contain NaN or Inf");
+  auto positive = [](double v) { return std::isfinite(v) && v > 0; };
+  if (!positive(options.c) || !positive(options.gamma) || !positive(options.epsilon) ||
+      !positive(options.positive_weight) || !positive(options.negative_weight))
+    throw InvalidArgument("solve_csvc: C, gamma, epsilon and class weights must be finite and > 0 (C=" +
+                          std::to_string(options.c) + ", gamma=" + std::to_string(options.gamma) +
+                          ", epsilon=" + std::to_string(options.epsilon) + ")");
+  Eigen::Index n_pos = 0;
+  for (Eigen::Index i = 0; i < y.size(); ++i) {
+    if (y(i) != 1 && y(i) != -1)
+      throw InvalidArgument("solve_csvc: label " + std::to_string(y(i)) + " at row " + std::to_string(i) +
+                            " is not +1 or -1");
+    if (y(i) == 1) ++n_pos;
+  }
+  if (n_pos == 0 || n_pos == y.size())
+    throw InvalidArgument(std::string("solve_csvc: all ") + std::to_string(y.size()) + " labels are " +
+                          (n_pos == 0 ? "-1" : "+1") + "; both classes are needed");
+  detail::SmoSolver solver(x, y, options);
+  return solver.solve();
+}
+
+}  // namespace imupose

@@ -1,0 +1,20 @@
+# The header library's tests, one program per header (Eigen and the fakes' header-only descriptor
+# builder only: they build without the support libraries).
+set(imupose_header_tests
+  core/test_angles core/test_orientation core/test_standardizer
+  learn/test_activity_window learn/test_baselines learn/test_cg_minimizer learn/test_cpu_kernels
+  learn/test_estimator learn/test_gp_likelihood learn/test_gp_training learn/test_hmm_filter
+  learn/test_se_kernel learn/test_smo_solver learn/test_svm_cross_validation learn/test_svm_model
+  model/test_binary_io model/test_model_file model/test_model_file_svm
+  motion/test_body_model motion/test_bvh motion/test_kinematics motion/test_motion_cleanup
+  motion/test_pose_error motion/test_sensor_features motion/test_sensor_noise motion/test_time_alignment
+  motion/test_virtual_sensor
+  sensors/test_hid_descriptor sensors/test_hub_report sensors/test_rvc_parser)
+foreach(test IN LISTS imupose_header_tests)
+  get_filename_component(name "${test}" NAME)
+  imupose_add_gtest(${name} SOURCES "${test}.cpp" LABELS unit)
+endforeach()
+# The motion code on the real recordings; the shipped body models come in through io's YAML reader.
+if(IMUPOSE_BUILD_APPS)
+  imupose_add_gtest(data_motion SOURCES motion/data_motion.cpp LIBS imupose::io LABELS data)
+endif()

@@ -1,0 +1,61 @@
+// Noise parameters from YAML and the --noise option.
+#include "io/noise_yaml.hpp"
+
+#include "imupose/core/error.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+namespace imupose::io {
+namespace {
+
+using ::testing::HasSubstr;
+constexpr double kDeg = kPi / 180.0;
+
+std::string write_temp(const std::string& text) {
+  const auto p =
+      std::filesystem::temp_directory_path() / ("imupose_noise_" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+TEST(NoiseYaml, ReadsDegreesIntoRadiansOverBase) {
+  const std::string p = write_temp("%YAML:1.0\n---\nbase: default\nwhite_sd_deg: 2\ndropout_rate_hz: 0\n");
+  const NoiseParams n = load_noise_params(p);
+  std::remove(p.c_str());
+  EXPECT_DOUBLE_EQ(n.white_sd, 2 * kDeg);
+  EXPECT_DOUBLE_EQ(n.dropout_rate, 0.0);
+  EXPECT_DOUBLE_EQ(n.bias_sd, NoiseParams::defaults().bias_sd);  // from base
+  EXPECT_DOUBLE_EQ(n.quantum, 0.01 * kDeg);
+}
+
+TEST(NoiseYaml, UnknownKeysAndBadValuesListed) {
+  const std::string p = write_temp("%YAML:1.0\n---\nwhite_sd: 2\nbias_sd_deg: \"x\"\nbase: loud\n");
+  try {
+    (void)load_noise_params(p);
+    FAIL();
+  } catch (const FormatError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("3 problem(s)"));
+    EXPECT_THAT(e.what(), HasSubstr("unknown key 'white_sd'"));
+    EXPECT_THAT(e.what(), HasSubstr("key 'bias_sd_deg' must be a number"));
+    EXPECT_THAT(e.what(), HasSubstr("key 'base' must be 'none' or 'default'"));
+  }
+  const std::string q = write_temp("%YAML:1.0\n---\nwhite_sd_deg: -1\n");
+  EXPECT_THROW((void)load_noise_params(q), InvalidArgument);
+  std::remove(q.c_str());
+}
+
+TEST(NoiseYaml, Spec) {
+  EXPECT_TRUE(noise_from_spec("none").is_none());
+  EXPECT_DOUBLE_EQ(noise_from_spec("white:1").white_sd, kDeg);
+  EXPECT_THROW((void)noise_from_spec("/nonexistent/noise.yaml"), Error);
+}
+
+}  // namespace
+}  // namespace imupose::io
