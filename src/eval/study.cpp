@@ -1,5 +1,6 @@
 #include "eval/study.hpp"
 
+#include "imupose/core/angles.hpp"
 #include "imupose/core/error.hpp"
 #include "imupose/learn/baselines.hpp"
 #include "imupose/learn/detail/parallel_for.hpp"
@@ -99,8 +100,8 @@ TrainSet gather(const Dataset& d, const std::vector<int>& takes, const std::vect
   return s;
 }
 
-GpFitOptions gp_options(const StudyOptions& o) {
-  GpFitOptions g;
+GpTrainOptions gp_options(const StudyOptions& o) {
+  GpTrainOptions g;
   g.kernel = o.ard ? KernelKind::kArd : KernelKind::kIsotropic;
   return g;
 }
@@ -109,14 +110,14 @@ GpFitOptions gp_options(const StudyOptions& o) {
 struct FitOutcome {
   Eigen::MatrixXd pred;
   double seconds = 0;
-  GpFitReport gp_report;
+  GpTrainReport gp_report;
 };
 
 // Fits every method on the same training set; predictions for each test matrix in `tests`.
 struct MethodPredictions {
   std::vector<std::vector<Eigen::MatrixXd>> pred;  // [method][test]
   double gp_seconds = 0;
-  GpFitReport gp_report;
+  GpTrainReport gp_report;
   Eigen::Index train_frames = 0;
 };
 
@@ -127,7 +128,7 @@ MethodPredictions fit_all(const std::string& label, const TrainSet& tr,
   out.pred.assign(kMethods, {});
   out.train_frames = tr.x.rows();
   const auto t0 = Clock::now();
-  const GpFitResult gp = fit_gp(label, tr.x, tr.y, gp_options(o));
+  const GpTrainResult gp = train_gp(label, tr.x, tr.y, gp_options(o));
   out.gp_seconds = seconds_since(t0);
   out.gp_report = gp.report;
   for (std::size_t i = 0; i < tests.size(); ++i) out.pred[kGp].push_back(predict_mean(gp.model, tests[i]));
@@ -431,8 +432,8 @@ FoldResult run_fold(const Dataset& d, const std::string& actor, int k, const std
     tr.dof_pred.resize(t.y.rows(), kshow);
     for (int q = 0; q < kshow; ++q) {
       tr.dof_names.push_back(d.dof_names[static_cast<std::size_t>(idx[static_cast<std::size_t>(q)])]);
-      tr.dof_truth.col(q) = t.y.col(idx[static_cast<std::size_t>(q)]) * (180.0 / 3.14159265358979323846);
-      tr.dof_pred.col(q) = pred.col(idx[static_cast<std::size_t>(q)]) * (180.0 / 3.14159265358979323846);
+      tr.dof_truth.col(q) = t.y.col(idx[static_cast<std::size_t>(q)]) * (180.0 / kPi);
+      tr.dof_pred.col(q) = pred.col(idx[static_cast<std::size_t>(q)]) * (180.0 / kPi);
     }
     tr.take_error = frame_errors_deg(pred, t.y);
   }

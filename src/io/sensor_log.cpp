@@ -1,5 +1,6 @@
 #include "io/sensor_log.hpp"
 
+#include "imupose/core/angles.hpp"
 #include "imupose/core/error.hpp"
 #include "io/atomic_file.hpp"
 
@@ -11,8 +12,6 @@
 
 namespace imupose::io {
 namespace {
-
-constexpr double kPiLog = 3.14159265358979323846;
 
 std::string trim(std::string_view s) {
   const auto first = s.find_first_not_of(" \t\r");
@@ -124,7 +123,7 @@ void SensorLogReader::read_header() {
           angle_scale_[a] = 1.0;
         } else if (h == base + "_deg") {
           dup(col_angle_[a]);
-          angle_scale_[a] = kPiLog / 180.0;
+          angle_scale_[a] = kPi / 180.0;
         }
       }
     }
@@ -188,7 +187,7 @@ bool SensorLogReader::next(SiteSample& sample) {
         throw FormatError(at(col_angle_[a], names[a]) + ": expected a finite number, found '" + cell + "'");
       ypr(a) = v * angle_scale_[a];
     }
-    if (std::abs(ypr(1)) > 0.5 * kPiLog + 1e-6)
+    if (std::abs(ypr(1)) > 0.5 * kPi + 1e-6)
       throw FormatError(at(col_angle_[1], "pitch") + ": pitch " +
                         cells[static_cast<std::size_t>(col_angle_[1])] +
                         " is outside [-pi/2, pi/2] (Z-Y'-X'' pitch; degrees in a column without _deg?)");

@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "imupose/core/angles.hpp"
 #include "imupose/core/error.hpp"
 
 namespace imupose::server {
@@ -360,7 +361,7 @@ ServerConfig parse_server_config(const std::string& yaml, const std::string& pat
           const double deg = e.isInt() ? static_cast<double>(static_cast<int>(e)) : static_cast<double>(e);
           if (!std::isfinite(deg) || std::abs(deg) > 360.0)
             fail(path, key, "angle out of range, expected -360 .. 360 degrees");
-          ypr.push_back(deg * 3.14159265358979323846 / 180.0);
+          ypr.push_back(deg * kPi / 180.0);
         }
         c.calibration.reference_ypr[site] = ypr;
       }

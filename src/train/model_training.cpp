@@ -106,7 +106,7 @@ TrainResult train_model(const TrainingFrames& frames, const ModelMetadata& metad
         for (auto k : keep) rows.push_back(rows_of[a][static_cast<std::size_t>(k)]);
         const Eigen::MatrixXd xa = take_rows(frames.x, rows);
         const Eigen::MatrixXd ya = take_rows(frames.y, rows);
-        GpFitResult fit = fit_gp(names[a], xa, ya, options.gp);
+        GpTrainResult fit = train_gp(names[a], xa, ya, options.gp);
         ActivityReport rep;
         rep.activity = names[a];
         rep.frames_available = static_cast<Eigen::Index>(rows_of[a].size());

@@ -1,5 +1,6 @@
 #include "train/person_trainer.hpp"
 
+#include "imupose/core/angles.hpp"
 #include "imupose/core/error.hpp"
 #include "imupose/learn/gp_training.hpp"
 #include "imupose/motion/virtual_sensor.hpp"
@@ -158,7 +159,7 @@ PersonTrainResult train_person_model(const std::string& manifest_path, const Per
               {"kernel", o.ard ? "ard" : "isotropic"},
               {"max_frames_per_activity", std::to_string(o.max_frames_per_activity)},
               {"svm_frames_per_activity", std::to_string(o.svm_frames_per_activity)},
-              {"noise_white_deg", fmt3(o.noise.white_sd * 180.0 / 3.14159265358979323846)},
+              {"noise_white_deg", fmt3(o.noise.white_sd * 180.0 / kPi)},
               {"seed", std::to_string(o.seed)}};
   result.model.validate();
   result.total_seconds = since(t0);

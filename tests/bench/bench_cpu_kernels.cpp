@@ -112,10 +112,10 @@ BENCHMARK(BM_LowerSolve500)
 void BM_PredictFrame(benchmark::State& state) {
   const Eigen::MatrixXd x = gaussian(500, 12, 6);
   const Eigen::MatrixXd y = gaussian(500, 35, 7);
-  imupose::GpFitOptions o;
+  imupose::GpTrainOptions o;
   o.optimize = false;
   o.initial = imupose::SeKernelParams::isotropic(1.0, 0.5, 0.1);
-  const imupose::GpModel m = imupose::fit_gp("bench", x, y, o).model;
+  const imupose::GpModel m = imupose::train_gp("bench", x, y, o).model;
   imupose::GpScratch scratch(m);
   Eigen::VectorXd probe = x.row(3).transpose();
   if (state.range(0) == 1) probe.array() += 60.0;

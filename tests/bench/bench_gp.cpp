@@ -71,9 +71,9 @@ const Data& data(int m) {
 void BM_Fit(benchmark::State& state) {
   const int m = static_cast<int>(state.range(0));
   const Data& d = data(m);
-  imupose::GpFitReport rep;
+  imupose::GpTrainReport rep;
   for (auto _ : state) {
-    rep = imupose::fit_gp("bench", d.x, d.y).report;
+    rep = imupose::train_gp("bench", d.x, d.y).report;
     // Not DoNotOptimize(rep.nll): Google Benchmark 1.7's "+r,m" asm constraint corrupts a double
     // held in a register with GCC 12 (the counter then shows garbage).
     benchmark::ClobberMemory();
@@ -107,7 +107,7 @@ void BM_Likelihood(benchmark::State& state) {
 BENCHMARK(BM_Likelihood)->Args({500, 0})->Args({500, 1})->Unit(benchmark::kMillisecond);
 
 const imupose::GpModel& model500() {
-  static const imupose::GpModel m = imupose::fit_gp("bench", data(500).x, data(500).y).model;
+  static const imupose::GpModel m = imupose::train_gp("bench", data(500).x, data(500).y).model;
   return m;
 }
 

@@ -173,10 +173,10 @@ void BM_EstimatorUpdate(benchmark::State& state) {
   for (int a = 0; a < classes; ++a) {
     const Eigen::MatrixXd x = Eigen::MatrixXd::NullaryExpr(m_train, dim, [&] { return n01(rng); });
     const Eigen::MatrixXd y = Eigen::MatrixXd::NullaryExpr(m_train, outputs, [&] { return n01(rng); });
-    imupose::GpFitOptions o;
+    imupose::GpTrainOptions o;
     o.optimize = false;
     o.initial = imupose::SeKernelParams::isotropic(1.0, 2.0, 0.1);
-    gps.push_back(imupose::fit_gp("c" + std::to_string(a), x, y, o).model);
+    gps.push_back(imupose::train_gp("c" + std::to_string(a), x, y, o).model);
   }
   imupose::SvmModel svm = synthetic_svm(state.range(0), classes, dim, 11);
   svm.bias(0) = 100.0;  // class 0 always wins ...

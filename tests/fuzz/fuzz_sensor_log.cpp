@@ -8,6 +8,7 @@
 #include <sstream>
 #include <string>
 
+#include "imupose/core/angles.hpp"
 #include "imupose/core/error.hpp"
 #include "io/sensor_log.hpp"
 
@@ -21,7 +22,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   for (const auto& s : log.samples) {
     if (s.site < 0 || s.site >= static_cast<int>(log.sites.size())) std::abort();
-    if (!s.ypr.allFinite() || std::abs(s.ypr.y()) > 0.5 * 3.14159265358979323846 + 1e-6) std::abort();
+    if (!s.ypr.allFinite() || std::abs(s.ypr.y()) > 0.5 * imupose::kPi + 1e-6) std::abort();
   }
   std::ostringstream out;
   imupose::io::write_sensor_log(out, log);

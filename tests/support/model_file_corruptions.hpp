@@ -230,10 +230,10 @@ inline Model small_test_model() {
     std::srand(static_cast<unsigned>(17 + a));
     const Eigen::MatrixXd x = Eigen::MatrixXd::Random(6 + a, 3) * 2.0;
     const Eigen::MatrixXd y = (x * Eigen::MatrixXd::Random(3, 4)).array().sin().matrix();
-    GpFitOptions opt;
+    GpTrainOptions opt;
     opt.kernel = a == 2 ? KernelKind::kArd : KernelKind::kIsotropic;
     opt.cg.max_iterations = 20;
-    model.activities.push_back(fit_gp(names[a], x, y, opt).model);
+    model.activities.push_back(train_gp(names[a], x, y, opt).model);
   }
   return model;
 }

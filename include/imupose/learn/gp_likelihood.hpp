@@ -28,6 +28,7 @@
 #include <limits>
 #include <string>
 
+#include "imupose/core/angles.hpp"
 #include "imupose/core/error.hpp"
 #include "imupose/learn/detail/triangular.hpp"
 #include "imupose/learn/se_kernel.hpp"
@@ -90,8 +91,8 @@ class GpLikelihood {
     a_ = y_;
     llt.solveInPlace(a_);
     const double quad = (y_.array() * a_.array()).sum();
-    const double nll = 0.5 * quad + 0.5 * dd * log_det +
-                       0.5 * static_cast<double>(m) * dd * std::log(2.0 * 3.14159265358979323846);
+    const double nll =
+        0.5 * quad + 0.5 * dd * log_det + 0.5 * static_cast<double>(m) * dd * std::log(2.0 * kPi);
     if (grad == nullptr) return nll;
 
     // W = D·K⁻¹ − A Aᵀ (lower triangle).

@@ -1,7 +1,7 @@
 // Gaussian-process regression per activity (paper Section 2.2-2.3, Eq. 1-6).
 //
 // A trained GpModel keeps what prediction needs: the standardised training inputs X, the weights
-// K⁻¹(Y − ȳ) and the lower Cholesky factor L of K for the variance. Training it (Eq. 5, fit_gp) is in
+// K⁻¹(Y − ȳ) and the lower Cholesky factor L of K for the variance. Training it (Eq. 5, train_gp) is in
 // gp_training.hpp, which the real-time path does not include.
 //
 // Prediction for a frame x* (standardised to z*), k* = [k(z*, X_i)] (noise-free part of Eq. 1):

@@ -1,7 +1,7 @@
 // Training a GP for one activity (paper Section 2.3, Eq. 5): the model type and its prediction are in
 // gp_model.hpp; this header is what training adds on top of it.
 //
-// fit_gp: inputs are standardised per feature (Standardizer, unless disabled), targets are centred by
+// train_gp: inputs are standardised per feature (Standardizer, unless disabled), targets are centred by
 // their mean ȳ (Section 2.1), and θ = (α, β, γ) of the SE kernel (Eq. 1), shared by all D outputs, is
 // found by minimising the negative log marginal likelihood (Eq. 5, GpLikelihood) with nonlinear
 // conjugate gradients (minimize_cg, after Rasmussen's minimize.m), from a data-driven start and
@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "imupose/core/angles.hpp"
 #include "imupose/core/error.hpp"
 #include "imupose/core/standardizer.hpp"
 #include "imupose/learn/cg_minimizer.hpp"
@@ -29,10 +30,10 @@
 
 namespace imupose {
 
-struct GpFitOptions {
+struct GpTrainOptions {
   KernelKind kernel = KernelKind::kIsotropic;
   bool standardize_inputs = true;
-  /// Starting θ (standardised input space). Default: from the data (see fit_gp).
+  /// Starting θ (standardised input space). Default: from the data (see train_gp).
   std::optional<SeKernelParams> initial;
   /// false: use `initial` (or the data-driven start) as the final θ without optimisation.
   bool optimize = true;
@@ -59,14 +60,14 @@ struct GpFitOptions {
   double relative_jitter_max = 1e-4;
 };
 
-struct GpFitReport {
+struct GpTrainReport {
   std::string activity;
   int iterations = 0;   ///< CG line searches (all runs)
   int evaluations = 0;  ///< likelihood evaluations (all runs)
   int restarts = 0;     ///< additional runs done
   double nll = 0.0;     ///< final NLL (Eq. 5 with constant, D/2·log|K|)
   double initial_nll = 0.0;
-  double gradient_norm = 0.0;  ///< |∂NLL/∂log θ| at the result (γ-bound coordinate, see GpFitOptions)
+  double gradient_norm = 0.0;  ///< |∂NLL/∂log θ| at the result (γ-bound coordinate, see GpTrainOptions)
   bool converged = false;
   std::string stop_reason;  ///< cg_stop_name() of the best run, or "not_optimized"
   double jitter = 0.0;      ///< absolute jitter added to K's diagonal (0 if none needed)
@@ -75,9 +76,9 @@ struct GpFitReport {
   SeKernelParams params;  ///< θ found (standardised input space)
 };
 
-struct GpFitResult {
+struct GpTrainResult {
   GpModel model;
-  GpFitReport report;
+  GpTrainReport report;
 };
 
 namespace detail {
@@ -110,7 +111,7 @@ class NormalStream {
   double next() {
     const double u1 = (static_cast<double>(bits() >> 11U) + 0.5) * 0x1.0p-53;
     const double u2 = (static_cast<double>(bits() >> 11U) + 0.5) * 0x1.0p-53;
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * 3.14159265358979323846 * u2);
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
   }
 
  private:
@@ -160,10 +161,11 @@ inline SeKernelParams initial_params(const Eigen::MatrixXd& xs, const Eigen::Mat
   return SeKernelParams::isotropic(alpha, median(dist), gamma);
 }
 
-/// Factorises K = K_f + (γ² + jitter)·I, stepping jitter through the ladder of GpFitOptions.
+/// Factorises K = K_f + (γ² + jitter)·I, stepping jitter through the ladder of GpTrainOptions.
 /// Returns the jitter used; throws NumericalError beyond the bound.
 inline double factorize_with_jitter(const SeKernelParams& p, const Eigen::MatrixXd& xs, double first_jitter,
-                                    const GpFitOptions& opt, Eigen::MatrixXd& chol, const std::string& who) {
+                                    const GpTrainOptions& opt, Eigen::MatrixXd& chol,
+                                    const std::string& who) {
   const Eigen::MatrixXd k = se_kernel_matrix(p, xs);
   const double s = std::exp(2.0 * p.log_alpha) + std::exp(2.0 * p.log_gamma);
   double jitter = first_jitter;
@@ -192,7 +194,7 @@ inline double factorize_with_jitter(const SeKernelParams& p, const Eigen::Matrix
 /// targets, `standardizer` fitted beforehand (Standardizer::identity for none).
 inline GpModel make_gp_model(const std::string& activity, const Eigen::Ref<const Eigen::MatrixXd>& x,
                              const Eigen::Ref<const Eigen::MatrixXd>& y, const SeKernelParams& params,
-                             const Standardizer& standardizer, const GpFitOptions& opt = {},
+                             const Standardizer& standardizer, const GpTrainOptions& opt = {},
                              double first_jitter = 0.0) {
   const std::string who = "GP '" + activity + "'";
   detail::validate_training_data(x, y, who);
@@ -212,8 +214,8 @@ inline GpModel make_gp_model(const std::string& activity, const Eigen::Ref<const
 
 /// Trains one activity's GP: validates (NaN/Inf, row mismatch, < 2 rows → InvalidArgument), standardises,
 /// centres, minimises the NLL over log θ with CG (plus optional restarts), and factorises K at the optimum.
-inline GpFitResult fit_gp(const std::string& activity, const Eigen::Ref<const Eigen::MatrixXd>& x,
-                          const Eigen::Ref<const Eigen::MatrixXd>& y, const GpFitOptions& opt = {}) {
+inline GpTrainResult train_gp(const std::string& activity, const Eigen::Ref<const Eigen::MatrixXd>& x,
+                              const Eigen::Ref<const Eigen::MatrixXd>& y, const GpTrainOptions& opt = {}) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::string who = "GP '" + activity + "'";
   detail::validate_training_data(x, y, who);
@@ -230,11 +232,11 @@ inline GpFitResult fit_gp(const std::string& activity, const Eigen::Ref<const Ei
 
   SeKernelParams start = opt.initial ? *opt.initial : detail::initial_params(xs, yc, opt.kernel, gamma_min);
   if (opt.initial && opt.initial->kind != opt.kernel && opt.optimize)
-    throw InvalidArgument(who + ": initial θ kernel kind differs from GpFitOptions::kernel");
+    throw InvalidArgument(who + ": initial θ kernel kind differs from GpTrainOptions::kernel");
   start.validate(x.cols());
   if (opt.optimize && start.gamma() <= gamma_min) start.log_gamma = std::log(gamma_min * 1.5);
 
-  GpFitReport rep;
+  GpTrainReport rep;
   rep.activity = activity;
   rep.gamma_lower_bound = gamma_min;
   GpLikelihood lik(xs, yc, start.kind);
@@ -310,7 +312,7 @@ inline GpFitResult fit_gp(const std::string& activity, const Eigen::Ref<const Ei
     if (!std::isfinite(best_f))
       throw NumericalError(who + ": the likelihood is not finite at any point the optimiser tried");
   }
-  GpFitResult res;
+  GpTrainResult res;
   res.model = make_gp_model(activity, x, y, best, stdz, opt, jitter);
   rep.jitter = res.model.jitter;
   rep.params = best;

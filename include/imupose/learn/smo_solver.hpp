@@ -457,30 +457,30 @@ class SmoSolver {
 /// Trains one binary C-SVC. `x`: one sample per row (already standardised); `y`: +1 / -1 per row.
 /// Throws InvalidArgument on empty input, size mismatch, NaN/Inf, labels other than +-1, a missing
 /// class, or non-positive C, gamma, epsilon, weights.
-inline SmoResult solve_csvc(const Eigen::Ref<const Eigen::MatrixXd>& x,
+inline SmoResult train_csvc(const Eigen::Ref<const Eigen::MatrixXd>& x,
                             const Eigen::Ref<const Eigen::VectorXi>& y, const SmoOptions& options = {}) {
   if (x.rows() == 0 || x.cols() == 0)
-    throw InvalidArgument("solve_csvc: empty training set (" + std::to_string(x.rows()) + "x" +
+    throw InvalidArgument("train_csvc: empty training set (" + std::to_string(x.rows()) + "x" +
                           std::to_string(x.cols()) + ")");
   if (y.size() != x.rows())
-    throw InvalidArgument("solve_csvc: " + std::to_string(x.rows()) + " samples but " +
+    throw InvalidArgument("train_csvc: " + std::to_string(x.rows()) + " samples but " +
                           std::to_string(y.size()) + " labels");
-  if (!x.allFinite()) throw InvalidArgument("solve_csvc: features contain NaN or Inf");
+  if (!x.allFinite()) throw InvalidArgument("train_csvc: features contain NaN or Inf");
   auto positive = [](double v) { return std::isfinite(v) && v > 0; };
   if (!positive(options.c) || !positive(options.gamma) || !positive(options.epsilon) ||
       !positive(options.positive_weight) || !positive(options.negative_weight))
-    throw InvalidArgument("solve_csvc: C, gamma, epsilon and class weights must be finite and > 0 (C=" +
+    throw InvalidArgument("train_csvc: C, gamma, epsilon and class weights must be finite and > 0 (C=" +
                           std::to_string(options.c) + ", gamma=" + std::to_string(options.gamma) +
                           ", epsilon=" + std::to_string(options.epsilon) + ")");
   Eigen::Index n_pos = 0;
   for (Eigen::Index i = 0; i < y.size(); ++i) {
     if (y(i) != 1 && y(i) != -1)
-      throw InvalidArgument("solve_csvc: label " + std::to_string(y(i)) + " at row " + std::to_string(i) +
+      throw InvalidArgument("train_csvc: label " + std::to_string(y(i)) + " at row " + std::to_string(i) +
                             " is not +1 or -1");
     if (y(i) == 1) ++n_pos;
   }
   if (n_pos == 0 || n_pos == y.size())
-    throw InvalidArgument(std::string("solve_csvc: all ") + std::to_string(y.size()) + " labels are " +
+    throw InvalidArgument(std::string("train_csvc: all ") + std::to_string(y.size()) + " labels are " +
                           (n_pos == 0 ? "-1" : "+1") + "; both classes are needed");
   detail::SmoSolver solver(x, y, options);
   return solver.solve();

@@ -177,7 +177,7 @@ inline SvmModel train_one_vs_all(const Eigen::Ref<const Eigen::MatrixXd>& z,
       results[k].b = count[k] == 0 ? -1.0 : 1.0;
       return;
     }
-    results[k] = solve_csvc(z, y, so);
+    results[k] = train_csvc(z, y, so);
   });
   std::vector<Eigen::Index> sv_rows;
   for (Eigen::Index i = 0; i < l; ++i)

@@ -30,6 +30,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "imupose/core/angles.hpp"
+
 namespace imupose {
 
 /// One decoded RVC packet, in the device's integer units.
@@ -45,7 +47,7 @@ struct RvcPacket {
 
   /// yaw, pitch, roll in radians (the library's unit).
   [[nodiscard]] Eigen::Vector3d ypr_rad() const noexcept {
-    constexpr double kCdegToRad = 3.14159265358979323846 / 18000.0;
+    constexpr double kCdegToRad = kPi / 18000.0;
     return {yaw_cdeg * kCdegToRad, pitch_cdeg * kCdegToRad, roll_cdeg * kCdegToRad};
   }
   /// Acceleration in m/s^2 (1 mg = 9.80665e-3 m/s^2).
@@ -211,11 +213,10 @@ inline std::array<std::uint8_t, kRvcPacketSize> encode_rvc(const RvcPacket& p) n
 inline RvcPacket make_rvc_packet(
     std::uint8_t index, const Eigen::Ref<const Eigen::Vector3d>& ypr_rad,
     const Eigen::Ref<const Eigen::Vector3d>& accel_mps2 = Eigen::Vector3d(0, 0, 9.80665)) noexcept {
-  constexpr double kRvcPi = 3.14159265358979323846;
-  constexpr double kRadToCdeg = 18000.0 / kRvcPi;
+  constexpr double kRadToCdeg = 18000.0 / kPi;
   auto wrap = [](double a) {
     if (!std::isfinite(a)) return 0.0;
-    a = std::remainder(a, 2.0 * kRvcPi);  // [-pi, pi]
+    a = std::remainder(a, 2.0 * kPi);  // [-pi, pi]
     return a;
   };
   auto to_cdeg = [](double a, long limit) {

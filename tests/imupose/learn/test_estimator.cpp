@@ -38,10 +38,10 @@ Fixture make_fixture(bool probability) {
       y(r, 1) = x(r, 1) * (a + 1);
       y(r, 2) = 0.5 * x(r, 0) * x(r, 1) - a;
     }
-    GpFitOptions o;
+    GpTrainOptions o;
     o.optimize = false;
     o.initial = SeKernelParams::isotropic(1.0, 1.0, 0.1);
-    f.gps.push_back(fit_gp(names[a], x, y, o).model);
+    f.gps.push_back(train_gp(names[a], x, y, o).model);
   }
   // Classifier classes in a different order than the GPs: run, jump, walk.
   Eigen::VectorXi svm_label(f.data.label.size());

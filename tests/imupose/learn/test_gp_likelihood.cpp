@@ -1,3 +1,4 @@
+#include "imupose/core/angles.hpp"
 #include "imupose/learn/gp_likelihood.hpp"
 
 #include <gtest/gtest.h>
@@ -76,7 +77,7 @@ TEST(GpLikelihood, MatchesTheClosedFormForOneOutput) {
   const SeKernelParams p = SeKernelParams::isotropic(0.9, 0.6, 0.2);
   const Eigen::MatrixXd k = se_kernel_matrix(p, x);
   const double want = 0.5 * (y.transpose() * k.inverse() * y)(0, 0) + 0.5 * std::log(k.determinant()) +
-                      6.0 * std::log(2 * 3.14159265358979323846);
+                      6.0 * std::log(2 * imupose::kPi);
   GpLikelihood lik(x, y, KernelKind::kIsotropic);
   EXPECT_NEAR(lik.evaluate(p, nullptr), want, 1e-10 * std::abs(want));
   // Two identical outputs: every term doubles, including (D/2)·log|K| (the paper prints ½·log|K|).

@@ -42,8 +42,8 @@ Data smooth_data(int m, int d, int dd, double noise, unsigned seed) {
   return out;
 }
 
-GpFitOptions no_bound() {
-  GpFitOptions o;
+GpTrainOptions no_bound() {
+  GpTrainOptions o;
   o.min_gamma = 0;
   o.min_gamma_fraction = 0;
   return o;
@@ -77,7 +77,7 @@ TEST_P(GpVsSklearn, MeanAndVarianceAtFixedTheta) {
 
 TEST_P(GpVsSklearn, OptimisedNllIsNoWorseThanSklearn) {
   const GpReference ref = load_gp_reference(GetParam());
-  GpFitOptions opt = no_bound();
+  GpTrainOptions opt = no_bound();
   opt.kernel = ref.kind == "ard" ? KernelKind::kArd : KernelKind::kIsotropic;
   opt.restarts = 3;
   // The same constraint as scikit-learn's noise_level >= 1e-8 (γ >= 1e-4): two problems have their
@@ -88,7 +88,7 @@ TEST_P(GpVsSklearn, OptimisedNllIsNoWorseThanSklearn) {
   opt.cg.function_tolerance = 0;
   opt.cg.max_iterations = 3000;
   opt.cg.max_evaluations = 10000;
-  const GpFitResult r = fit_gp("ref", ref.x(), ref.y(), opt);
+  const GpTrainResult r = train_gp("ref", ref.x(), ref.y(), opt);
   const double sk = ref.scalar("nll_opt");
   EXPECT_LE(r.report.nll, sk + 1e-6 * ref.m) << "ours " << r.report.nll << " sklearn " << sk;
   EXPECT_LE(r.report.nll, r.report.initial_nll);
@@ -102,8 +102,8 @@ INSTANTIATE_TEST_SUITE_P(Problems, GpVsSklearn, ::testing::ValuesIn(testing::gp_
 
 TEST(GpRegression, FitReportIsFilledIn) {
   const Data dat = smooth_data(60, 3, 4, 0.05, 7);
-  const GpFitResult r = fit_gp("walk", dat.x, dat.y);
-  const GpFitReport& rep = r.report;
+  const GpTrainResult r = train_gp("walk", dat.x, dat.y);
+  const GpTrainReport& rep = r.report;
   EXPECT_EQ(rep.activity, "walk");
   EXPECT_EQ(r.model.activity, "walk");
   EXPECT_GT(rep.iterations, 0);
@@ -136,7 +136,7 @@ TEST(GpRegression, NoiseFreeInterpolation) {
 
 TEST(GpRegression, VarianceIsNonNegativeAndTendsToThePriorFarFromData) {
   const Data dat = smooth_data(50, 3, 2, 0.05, 11);
-  const GpFitResult r = fit_gp("a", dat.x, dat.y);
+  const GpTrainResult r = train_gp("a", dat.x, dat.y);
   const GpModel& m = r.model;
   const double a2 = std::exp(2 * m.params.log_alpha);
   const double g2 = std::exp(2 * m.params.log_gamma);
@@ -158,7 +158,7 @@ TEST(GpRegression, VarianceIsNonNegativeAndTendsToThePriorFarFromData) {
 // prediction is then exactly the prior, single frame and batch alike, with no subnormal on the way.
 TEST(GpRegression, FarFromTheDataThePredictionIsExactlyThePrior) {
   const Data dat = smooth_data(50, 3, 2, 0.05, 11);
-  const GpModel m = fit_gp("a", dat.x, dat.y).model;
+  const GpModel m = train_gp("a", dat.x, dat.y).model;
   const double a2 = std::exp(2 * m.params.log_alpha);
   const double g2 = std::exp(2 * m.params.log_gamma);
   GpScratch scratch(m);
@@ -177,7 +177,7 @@ TEST(GpRegression, FarFromTheDataThePredictionIsExactlyThePrior) {
 // each is either its exact value (≥ 1e-300) or 0, never subnormal, and the sweep does cross that range.
 TEST(GpRegression, KernelValuesNeverGoSubnormal) {
   const Data dat = smooth_data(50, 3, 2, 0.05, 11);
-  const GpModel m = fit_gp("a", dat.x, dat.y).model;
+  const GpModel m = train_gp("a", dat.x, dat.y).model;
   const Eigen::VectorXd w = m.params.inverse_sq_length_scales(3);
   GpScratch scratch(m);
   Eigen::VectorXd out(2);
@@ -203,9 +203,9 @@ TEST(GpRegression, KernelValuesNeverGoSubnormal) {
 
 TEST(GpRegression, SingleFrameMatchesBatchAndIsAllocationFree) {
   const Data dat = smooth_data(80, 4, 6, 0.05, 5);
-  GpFitOptions opt;
+  GpTrainOptions opt;
   opt.kernel = KernelKind::kArd;
-  const GpModel m = fit_gp("a", dat.x, dat.y, opt).model;
+  const GpModel m = train_gp("a", dat.x, dat.y, opt).model;
   const Eigen::MatrixXd probe = Eigen::MatrixXd::Random(5, 4);
   const Eigen::MatrixXd mean = predict_mean(m, probe);
   const Eigen::VectorXd var = predict_variance(m, probe);
@@ -235,7 +235,7 @@ TEST(GpRegression, SingleFrameMatchesBatchAndIsAllocationFree) {
 
 TEST(GpRegression, SingleFrameRejectsWrongSizesWithoutThrowing) {
   const Data dat = smooth_data(20, 2, 3, 0.05, 1);
-  const GpModel m = fit_gp("a", dat.x, dat.y).model;
+  const GpModel m = train_gp("a", dat.x, dat.y).model;
   GpScratch scratch(m);
   Eigen::VectorXd out = Eigen::VectorXd::Constant(3, 42.0);
   EXPECT_FALSE(predict_frame(m, Eigen::VectorXd::Zero(3), out, scratch));
@@ -262,23 +262,23 @@ TEST(GpRegression, BadInputsThrowInvalidArgumentNamingTheProblem) {
   const Data dat = smooth_data(10, 2, 2, 0.05, 1);
   Eigen::MatrixXd x = dat.x;
   x(3, 1) = std::nan("");
-  EXPECT_NE(message_of([&] { fit_gp("a", x, dat.y); }).find("X(3, 1) is NaN or Inf"), std::string::npos);
+  EXPECT_NE(message_of([&] { train_gp("a", x, dat.y); }).find("X(3, 1) is NaN or Inf"), std::string::npos);
   Eigen::MatrixXd y = dat.y;
   y(5, 0) = std::numeric_limits<double>::infinity();
-  EXPECT_NE(message_of([&] { fit_gp("a", dat.x, y); }).find("Y(5, 0)"), std::string::npos);
-  EXPECT_NE(message_of([&] { fit_gp("a", dat.x, dat.y.topRows(9)); }).find("10 rows but Y has 9"),
+  EXPECT_NE(message_of([&] { train_gp("a", dat.x, y); }).find("Y(5, 0)"), std::string::npos);
+  EXPECT_NE(message_of([&] { train_gp("a", dat.x, dat.y.topRows(9)); }).find("10 rows but Y has 9"),
             std::string::npos);
-  EXPECT_NE(message_of([&] { fit_gp("a", dat.x.topRows(1), dat.y.topRows(1)); }).find("at least 2"),
+  EXPECT_NE(message_of([&] { train_gp("a", dat.x.topRows(1), dat.y.topRows(1)); }).find("at least 2"),
             std::string::npos);
-  const GpModel m = fit_gp("walk", dat.x, dat.y).model;
+  const GpModel m = train_gp("walk", dat.x, dat.y).model;
   EXPECT_NE(message_of([&] { predict_mean(m, Eigen::MatrixXd::Zero(2, 3)); }).find("expects 2"),
             std::string::npos);
   EXPECT_NE(message_of([&] { predict_frame_mean(m, Eigen::VectorXd::Zero(5)); }).find("'walk'"),
             std::string::npos);
   EXPECT_THROW(predict_variance(m, Eigen::MatrixXd::Constant(1, 2, std::nan(""))), InvalidArgument);
-  GpFitOptions bad;
+  GpTrainOptions bad;
   bad.min_gamma = -1;
-  EXPECT_THROW(fit_gp("a", dat.x, dat.y, bad), InvalidArgument);
+  EXPECT_THROW(train_gp("a", dat.x, dat.y, bad), InvalidArgument);
 }
 
 TEST(GpRegression, DuplicatedInputsNeedJitterWhichIsReported) {
@@ -286,10 +286,10 @@ TEST(GpRegression, DuplicatedInputsNeedJitterWhichIsReported) {
   Eigen::MatrixXd x(20, 2), y(20, 2);
   x << dat.x, dat.x;  // every input twice
   y << dat.y, dat.y;
-  GpFitOptions opt;
+  GpTrainOptions opt;
   opt.optimize = false;
   opt.initial = SeKernelParams::isotropic(1.0, 1.0, 1e-12);
-  const GpFitResult r = fit_gp("dup", x, y, opt);
+  const GpTrainResult r = train_gp("dup", x, y, opt);
   EXPECT_GT(r.report.jitter, 0.0);
   EXPECT_EQ(r.report.jitter, r.model.jitter);
   EXPECT_LE(r.report.jitter, opt.relative_jitter_max * (1.0 + 1e-24) * (1 + 1e-12));
@@ -298,7 +298,7 @@ TEST(GpRegression, DuplicatedInputsNeedJitterWhichIsReported) {
   // A bound too small to rescue the factorisation is a NumericalError.
   opt.relative_jitter_start = 1e-20;
   opt.relative_jitter_max = 1e-19;
-  EXPECT_THROW(fit_gp("dup", x, y, opt), NumericalError);
+  EXPECT_THROW(train_gp("dup", x, y, opt), NumericalError);
 }
 
 TEST(GpRegression, GammaLowerBoundHolds) {
@@ -309,19 +309,19 @@ TEST(GpRegression, GammaLowerBoundHolds) {
     y(i, 0) = std::sin(x(i, 0));
     y(i, 1) = std::cos(2 * x(i, 0));
   }
-  const GpFitResult free = fit_gp("clean", x, y, no_bound());
-  GpFitOptions bounded = no_bound();
+  const GpTrainResult free = train_gp("clean", x, y, no_bound());
+  GpTrainOptions bounded = no_bound();
   bounded.min_gamma = 0.02;
-  const GpFitResult b = fit_gp("clean", x, y, bounded);
+  const GpTrainResult b = train_gp("clean", x, y, bounded);
   EXPECT_LT(free.model.params.gamma(), 0.005);
   EXPECT_GE(b.model.params.gamma(), 0.02);
   EXPECT_LT(b.model.params.gamma(), 0.03);
   EXPECT_EQ(b.report.gamma_lower_bound, 0.02);
   EXPECT_LE(free.report.nll, b.report.nll);  // the bound can only cost likelihood
   // Relative bound: min_gamma_fraction · RMS target sd.
-  GpFitOptions rel = no_bound();
+  GpTrainOptions rel = no_bound();
   rel.min_gamma_fraction = 0.1;
-  const GpFitResult r = fit_gp("clean", x, y, rel);
+  const GpTrainResult r = train_gp("clean", x, y, rel);
   const double s_y = std::sqrt((y.rowwise() - y.colwise().mean()).array().square().mean());
   EXPECT_DOUBLE_EQ(r.report.gamma_lower_bound, 0.1 * s_y);
   EXPECT_GE(r.model.params.gamma(), 0.1 * s_y);
@@ -334,11 +334,11 @@ TEST(GpRegression, RestartsAndArd) {
   y.col(0) = x.col(0).array().sin();
   y.col(1) = (0.5 * x.col(1)).array().cos();  // input 2 is irrelevant
   y += 0.02 * Eigen::MatrixXd::Random(70, 2);
-  GpFitOptions opt;
+  GpTrainOptions opt;
   opt.kernel = KernelKind::kArd;
-  const GpFitResult one = fit_gp("a", x, y, opt);
+  const GpTrainResult one = train_gp("a", x, y, opt);
   opt.restarts = 2;
-  const GpFitResult three = fit_gp("a", x, y, opt);
+  const GpTrainResult three = train_gp("a", x, y, opt);
   EXPECT_EQ(three.report.restarts, 2);
   EXPECT_LE(three.report.nll, one.report.nll + 1e-9);
   EXPECT_GT(three.report.evaluations, one.report.evaluations);
@@ -346,16 +346,16 @@ TEST(GpRegression, RestartsAndArd) {
   ASSERT_EQ(p.log_beta.size(), 3);
   EXPECT_GT(p.beta(2), 3 * p.beta(0));
   EXPECT_GT(p.beta(2), 3 * p.beta(1));
-  GpFitOptions iso;
-  const GpFitResult i = fit_gp("a", x, y, iso);
+  GpTrainOptions iso;
+  const GpTrainResult i = train_gp("a", x, y, iso);
   EXPECT_LT(three.report.nll, i.report.nll);  // ARD nests the isotropic kernel
 }
 
 TEST(GpRegression, StandardisationCanBeDisabled) {
   const Data dat = smooth_data(30, 2, 2, 0.05, 4);
-  GpFitOptions opt;
+  GpTrainOptions opt;
   opt.standardize_inputs = false;
-  const GpModel m = fit_gp("a", dat.x, dat.y, opt).model;
+  const GpModel m = train_gp("a", dat.x, dat.y, opt).model;
   EXPECT_FALSE(m.input_standardizer.enabled);
   EXPECT_EQ(m.x_train, dat.x);
 }

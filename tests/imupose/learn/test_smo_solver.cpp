@@ -26,7 +26,7 @@ TEST(SmoSolver, TwoPointsMatchTheClosedForm) {
   SmoOptions opt;
   opt.gamma = 0.5;
   opt.c = 100;
-  const SmoResult r = solve_csvc(x, y, opt);
+  const SmoResult r = train_csvc(x, y, opt);
   const double k12 = std::exp(-4 * opt.gamma);
   const double a = 1 / (1 - k12);
   EXPECT_NEAR(r.alpha(0), a, 1e-12);
@@ -37,7 +37,7 @@ TEST(SmoSolver, TwoPointsMatchTheClosedForm) {
   EXPECT_FALSE(r.hit_iteration_limit);
   // With C below the unconstrained optimum both variables sit at the bound C.
   opt.c = 0.5;
-  const SmoResult rc = solve_csvc(x, y, opt);
+  const SmoResult rc = train_csvc(x, y, opt);
   EXPECT_DOUBLE_EQ(rc.alpha(0), 0.5);
   EXPECT_DOUBLE_EQ(rc.alpha(1), 0.5);
   EXPECT_EQ(rc.bounded_support_vectors, 2);
@@ -62,7 +62,7 @@ TEST_P(SmoKkt, SolutionSatisfiesKktWithinEpsilon) {
   opt.gamma = p.gamma;
   opt.epsilon = p.epsilon;
   opt.shrinking = p.shrinking;
-  const SmoResult r = solve_csvc(data.x, y, opt);
+  const SmoResult r = train_csvc(data.x, y, opt);
   ASSERT_FALSE(r.hit_iteration_limit);
   const auto kkt = check_kkt(data.x, y, r.alpha, p.gamma, p.c, p.c);
   // The solver's gradient is exact up to rounding of the incremental updates.
@@ -85,8 +85,8 @@ TEST(SmoSolver, DeterministicBitIdentical) {
   SmoOptions opt;
   opt.c = 5;
   opt.gamma = 0.3;
-  const SmoResult a = solve_csvc(data.x, y, opt);
-  const SmoResult b = solve_csvc(data.x, y, opt);
+  const SmoResult a = train_csvc(data.x, y, opt);
+  const SmoResult b = train_csvc(data.x, y, opt);
   EXPECT_EQ(a.iterations, b.iterations);
   EXPECT_EQ(a.b, b.b);
   EXPECT_EQ(a.objective, b.objective);
@@ -100,9 +100,9 @@ TEST(SmoSolver, TinyCacheGivesTheSameSolutionAsALargeOne) {
   opt.c = 10;
   opt.gamma = 0.2;
   opt.cache_bytes = 1;  // raised to two rows: nearly every kernel row is recomputed
-  const SmoResult tiny = solve_csvc(data.x, y, opt);
+  const SmoResult tiny = train_csvc(data.x, y, opt);
   opt.cache_bytes = 1U << 30U;
-  const SmoResult large = solve_csvc(data.x, y, opt);
+  const SmoResult large = train_csvc(data.x, y, opt);
   // Kernel entries are pure functions of the two samples, so caching cannot change any arithmetic.
   EXPECT_EQ(tiny.iterations, large.iterations);
   EXPECT_EQ(tiny.b, large.b);
@@ -118,9 +118,9 @@ TEST(SmoSolver, ShrinkingOnAndOffReachTheSameOptimum) {
   opt.gamma = 0.5;
   opt.epsilon = 1e-5;
   opt.shrinking = true;
-  const SmoResult on = solve_csvc(data.x, y, opt);
+  const SmoResult on = train_csvc(data.x, y, opt);
   opt.shrinking = false;
-  const SmoResult off = solve_csvc(data.x, y, opt);
+  const SmoResult off = train_csvc(data.x, y, opt);
   // Both stop on the same full-set test; two epsilon-optimal points of a convex dual agree closely.
   EXPECT_NEAR(on.objective, off.objective, 1e-6 * std::abs(off.objective));
   EXPECT_NEAR(on.b, off.b, 1e-3);
@@ -135,7 +135,7 @@ TEST(SmoSolver, ClassWeightsScaleTheBoxes) {
   opt.c = 0.5;
   opt.gamma = 1.0;
   opt.positive_weight = 4.0;
-  const SmoResult r = solve_csvc(data.x, y, opt);
+  const SmoResult r = train_csvc(data.x, y, opt);
   const auto kkt = check_kkt(data.x, y, r.alpha, opt.gamma, 2.0, 0.5);
   EXPECT_LT(kkt.violation, opt.epsilon + 1e-9);
   EXPECT_LE(kkt.bound_excess, 0.0);
@@ -152,7 +152,7 @@ TEST(SmoSolver, IterationLimitIsReported) {
   opt.c = 100;
   opt.gamma = 1;
   opt.max_iterations = 5;
-  const SmoResult r = solve_csvc(data.x, y, opt);
+  const SmoResult r = train_csvc(data.x, y, opt);
   EXPECT_TRUE(r.hit_iteration_limit);
   EXPECT_EQ(r.iterations, 5);
   EXPECT_GT(r.final_violation, opt.epsilon);
@@ -167,30 +167,30 @@ TEST(SmoSolver, RejectsBadInput) {
   x << 0, 1, 1, 0, 2, 2;
   Eigen::VectorXi y(3);
   y << 1, -1, 1;
-  EXPECT_NO_THROW(solve_csvc(x, y));
+  EXPECT_NO_THROW(train_csvc(x, y));
   Eigen::VectorXi short_y(2);
   short_y << 1, -1;
-  EXPECT_THROW(solve_csvc(x, short_y), InvalidArgument);
+  EXPECT_THROW(train_csvc(x, short_y), InvalidArgument);
   Eigen::VectorXi one_class = Eigen::VectorXi::Ones(3);
-  EXPECT_THROW(solve_csvc(x, one_class), InvalidArgument);
+  EXPECT_THROW(train_csvc(x, one_class), InvalidArgument);
   Eigen::VectorXi bad_label = y;
   bad_label(1) = 0;
-  EXPECT_THROW(solve_csvc(x, bad_label), InvalidArgument);
+  EXPECT_THROW(train_csvc(x, bad_label), InvalidArgument);
   Eigen::MatrixXd nan_x = x;
   nan_x(2, 1) = std::nan("");
-  EXPECT_THROW(solve_csvc(nan_x, y), InvalidArgument);
+  EXPECT_THROW(train_csvc(nan_x, y), InvalidArgument);
   Eigen::MatrixXd inf_x = x;
   inf_x(0, 0) = std::numeric_limits<double>::infinity();
-  EXPECT_THROW(solve_csvc(inf_x, y), InvalidArgument);
+  EXPECT_THROW(train_csvc(inf_x, y), InvalidArgument);
   SmoOptions opt;
   opt.c = 0;
-  EXPECT_THROW(solve_csvc(x, y, opt), InvalidArgument);
+  EXPECT_THROW(train_csvc(x, y, opt), InvalidArgument);
   opt.c = 1;
   opt.gamma = -1;
-  EXPECT_THROW(solve_csvc(x, y, opt), InvalidArgument);
-  EXPECT_THROW(solve_csvc(Eigen::MatrixXd(0, 2), Eigen::VectorXi(0)), InvalidArgument);
+  EXPECT_THROW(train_csvc(x, y, opt), InvalidArgument);
+  EXPECT_THROW(train_csvc(Eigen::MatrixXd(0, 2), Eigen::VectorXi(0)), InvalidArgument);
   try {
-    solve_csvc(x, one_class);
+    train_csvc(x, one_class);
   } catch (const InvalidArgument& e) {
     EXPECT_NE(std::string(e.what()).find("both classes"), std::string::npos) << e.what();
   }
@@ -215,7 +215,7 @@ TEST_P(SmoVsLibsvm, ObjectiveBiasAndDecisionsAgree) {
   for (int k = 0; k < ref.classes; ++k) {
     SCOPED_TRACE("one-vs-all class " + std::to_string(k));
     const Eigen::VectorXi y = one_vs_all(ref.train_label, k);
-    const SmoResult r = solve_csvc(ref.train_x, y, opt);
+    const SmoResult r = train_csvc(ref.train_x, y, opt);
     ASSERT_FALSE(r.hit_iteration_limit);
     EXPECT_NEAR(r.objective, ref.objective[static_cast<std::size_t>(k)],
                 1e-3 * std::abs(ref.objective[static_cast<std::size_t>(k)]));

@@ -60,7 +60,7 @@ TEST(SvmModel, UnionStorageReproducesEveryBinaryMachine) {
     SmoOptions so;
     so.c = o.c;
     so.gamma = o.gamma;
-    const SmoResult r = solve_csvc(data.x, y, so);
+    const SmoResult r = train_csvc(data.x, y, so);
     EXPECT_EQ(r.b, m.bias(k));
     SvmWorkspace ws = m.workspace();
     for (Eigen::Index t = 0; t < data.x.rows(); t += 7) {

@@ -1,5 +1,6 @@
 // BVH reader: hierarchy, channels in any order, End Sites, units, line ends, and every error case
 // with its line number.
+#include "imupose/core/angles.hpp"
 #include "imupose/motion/bvh.hpp"
 
 #include <sstream>
@@ -77,7 +78,7 @@ TEST(Bvh, RotationsInRadiansPositionsScaled) {
   EXPECT_NEAR(m.frames(0, 3), 3.14159265358979 / 2, 1e-12);         // 90 deg
   EXPECT_NEAR(m.frames(1, 6), 10 * 3.14159265358979 / 180, 1e-12);  // "1e1" degrees
   EXPECT_DOUBLE_EQ(m.frames(1, 14), 0.06);  // Chest Zposition (a position channel after rotations)
-  EXPECT_DOUBLE_EQ(m.frames(1, 9), 1 * 3.14159265358979323846 / 180);  // Chest Zrotation stays an angle
+  EXPECT_DOUBLE_EQ(m.frames(1, 9), 1 * imupose::kPi / 180);  // Chest Zrotation stays an angle
   EXPECT_TRUE(m.skeleton.joint(1).offset.isApprox(Eigen::Vector3d(0.015, -0.02, 0.0025)));
   EXPECT_TRUE(m.skeleton.joint(1).end_sites[0].isApprox(Eigen::Vector3d(0, -0.03, 0)));
   // frame() is the same row, without a copy.
@@ -130,7 +131,7 @@ TEST(Bvh, ScaleLengthsScalesSkeletonAndPositionChannels) {
   Motion m = read_bvh(std::string_view(kSmall));
   scale_lengths(m, 2.0);
   EXPECT_DOUBLE_EQ(m.frames(1, 1), 10.0);
-  EXPECT_DOUBLE_EQ(m.frames(1, 3), -3.14159265358979323846);  // rotation untouched
+  EXPECT_DOUBLE_EQ(m.frames(1, 3), -imupose::kPi);  // rotation untouched
   EXPECT_DOUBLE_EQ(m.skeleton.joint(1).offset.x(), 3.0);
   EXPECT_DOUBLE_EQ(m.length_scale, 2.0);
   EXPECT_THROW(scale_lengths(m, 0.0), InvalidArgument);

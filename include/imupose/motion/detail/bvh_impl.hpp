@@ -17,12 +17,13 @@
 #include <system_error>
 #include <vector>
 
+#include "imupose/core/angles.hpp"
 #include "imupose/core/error.hpp"
 
 namespace imupose {
 namespace detail {
 
-inline constexpr double kBvhDegToRad = 3.14159265358979323846 / 180.0;
+inline constexpr double kBvhDegToRad = kPi / 180.0;
 inline constexpr int kBvhMaxJoints = 100000;
 inline constexpr int kBvhMaxChannelsPerJoint = 64;
 

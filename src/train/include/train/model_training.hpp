@@ -26,7 +26,7 @@ struct TrainingFrames {
 };
 
 struct TrainOptions {
-  GpFitOptions gp;
+  GpTrainOptions gp;
   SvmTrainOptions svm;
   /// Train the classifier when there are >= 2 activities.
   bool train_classifier = true;
@@ -45,7 +45,7 @@ struct ActivityReport {
   std::string activity;
   Eigen::Index frames_available = 0;
   Eigen::Index frames_used = 0;
-  GpFitReport fit;
+  GpTrainReport fit;
   Eigen::VectorXd input_mean;  ///< standardisation, raw units
   Eigen::VectorXd input_scale;
 };
