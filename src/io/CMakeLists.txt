@@ -1,6 +1,9 @@
-# imupose_io: the tools' file formats (CSV, YAML via OpenCV FileStorage, sensor logs, atomic files).
+# imupose_io: the tools' file formats: CSV tables, the one YAML reader (OpenCV FileStorage behind
+# yaml_reader.hpp) and the YAML files read with it (body models, manifests, noise parameters), sensor
+# logs, and atomic file writing, which every tool's output goes through.
 imupose_add_support_library(io
   SOURCES atomic_file.cpp body_model_yaml.cpp csv_table.cpp manifest.cpp noise_yaml.cpp sensor_log.cpp
+          yaml_reader.cpp
   PUBLIC OpenCVCore::OpenCVCore)
 # Body model folders tried after $IMUPOSE_BODY_MODEL_DIR (io::default_body_model_dir()): the source
 # tree, the install rule of cmake/ImuposeInstall.cmake, and that path relative to an installed tool.

@@ -1,14 +1,14 @@
 #include "io/manifest.hpp"
 
 #include "imupose/core/error.hpp"
-
-#include <opencv2/core.hpp>
+#include "io/yaml_reader.hpp"
 
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 namespace imupose::io {
@@ -28,39 +28,13 @@ std::string resolve(const std::string& base, const std::string& p) {
   return (fs::path(base) / path).lexically_normal().string();
 }
 
-// Reads an optional string key; a YAML integer (e.g. an unquoted actor id) is accepted as text.
-bool read_string(const cv::FileNode& map, const char* key, std::string& out, std::vector<std::string>& errors,
-                 const std::string& where, bool required) {
-  const cv::FileNode n = map[key];
-  if (n.empty() || n.isNone()) {
-    if (required) errors.push_back(where + ": missing key '" + key + "'");
-    return false;
-  }
-  if (n.isString()) {
-    out = static_cast<std::string>(n);
-  } else if (n.isInt()) {
-    out = std::to_string(static_cast<int>(n));
-  } else {
-    errors.push_back(where + ": key '" + key + "' must be a string");
-    return false;
-  }
-  if (required && out.empty()) {
-    errors.push_back(where + ": key '" + key + "' is empty");
-    return false;
-  }
-  return true;
-}
-
-bool read_int(const cv::FileNode& map, const char* key, int& out, std::vector<std::string>& errors,
-              const std::string& where) {
-  const cv::FileNode n = map[key];
-  if (n.empty() || n.isNone()) return false;
-  if (!n.isInt()) {
-    errors.push_back(where + ": key '" + key + "' must be an integer");
-    return false;
-  }
-  out = static_cast<int>(n);
-  return true;
+// A key every entry needs, as non-empty text (an unquoted id such as `actor: 7` is taken as text).
+std::string required_text(YamlReader& r, const YamlNode& entry, const std::string& entry_key,
+                          const char* name) {
+  const std::string key = entry_key + "." + name;
+  const std::string value = r.text(entry[name], key, YamlReader::Need::kRequired).value_or("");
+  if (value.empty() && entry[name].is_string()) r.problem(key, "empty, expected a non-empty string");
+  return value;
 }
 
 bool readable(const std::string& path, std::string& why) {
@@ -138,68 +112,47 @@ Manifest parse_manifest(const std::string& path, const std::string& data_root_ov
     std::string why;
     if (!readable(path, why)) throw Error("manifest " + path + " " + why);
   }
-  cv::FileStorage storage;
-  try {
-    storage.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
-  } catch (const cv::Exception& e) {
-    throw FormatError("manifest " + path + ": not valid YAML: " + e.what());
-  }
-  if (!storage.isOpened()) throw FormatError("manifest " + path + ": cannot be parsed as YAML");
-  const cv::FileNode root = storage.root();
+  const std::string label = "manifest " + path;
+  const YamlNode root = YamlDocument::open_file(path, label).root();
+  YamlReader r(label, YamlReader::Mode::kCollect);
+  if (!root.is_map())
+    r.fail("(top level)", "found " + root.kind() + ", expected a map with an 'entries' list");
   Manifest m;
   m.path = path;
   const std::string dir = fs::path(path).parent_path().string();
-  std::vector<std::string> errors;
-  if (!root.isMap())
-    throw FormatError("manifest " + path + ": top level must be a mapping with an 'entries' list");
-  read_string(root, "name", m.name, errors, path, false);
-  std::string data_root = ".";
-  read_string(root, "data_root", data_root, errors, path, false);
+  m.name = r.text(root["name"], "name").value_or("");
+  const std::string data_root = r.text(root["data_root"], "data_root").value_or(".");
   m.data_root = data_root_override.empty() ? resolve(dir, data_root)
                                            : fs::path(data_root_override).lexically_normal().string();
-  std::string body_dir;
-  if (read_string(root, "body_model_dir", body_dir, errors, path, false))
-    m.body_model_dir = resolve(dir, body_dir);
-  read_int(root, "min_frames", m.min_frames, errors, path);
-  const cv::FileNode acts = root["activities"];
-  if (!acts.empty() && !acts.isNone()) {
-    if (!acts.isSeq()) {
-      errors.push_back(path + ": 'activities' must be a list of names");
-    } else {
-      for (const cv::FileNode& a : acts) {
-        if (a.isString()) {
-          m.activities.push_back(static_cast<std::string>(a));
-        } else {
-          errors.push_back(path + ": 'activities' must contain strings only");
-        }
-      }
-    }
-  }
-  const cv::FileNode entries = root["entries"];
-  if (entries.empty() || !entries.isSeq()) {
-    errors.push_back(path + ": missing 'entries' list");
-  } else {
+  if (const auto body_dir = r.text(root["body_model_dir"], "body_model_dir"))
+    m.body_model_dir = resolve(dir, *body_dir);
+  m.min_frames = r.integer(root["min_frames"], "min_frames").value_or(m.min_frames);
+  if (const auto acts = r.strings(root["activities"], "activities")) m.activities = *acts;
+  const YamlNode entries = root["entries"];
+  if (r.sequence(entries, "entries", YamlReader::Need::kRequired)) {
     int index = 0;
-    for (const cv::FileNode& node : entries) {
-      const std::string where = path + ": entries[" + std::to_string(index) + "]";
-      if (!node.isMap()) {
-        errors.push_back(where + ": must be a mapping (file, actor, activity, skeleton, ...)");
+    for (const YamlNode& node : entries.elements()) {
+      const std::string key = "entries[" + std::to_string(index) + "]";
+      if (!node.is_map()) {
+        r.problem(key, "found " + node.kind() + ", expected a map (file, actor, activity, skeleton, ...)");
         ++index;
         continue;
       }
       ManifestEntry e;
       e.index = index;
-      read_string(node, "file", e.file, errors, where, true);
-      read_string(node, "actor", e.actor, errors, where, true);
-      read_string(node, "activity", e.activity, errors, where, true);
-      if (!read_string(node, "skeleton", e.skeleton, errors, where, false))
-        read_string(node, "body_model", e.skeleton, errors, where, false);
+      e.file = required_text(r, node, key, "file");
+      e.actor = required_text(r, node, key, "actor");
+      e.activity = required_text(r, node, key, "activity");
+      // `body_model` is an alias of `skeleton`.
+      std::optional<std::string> skeleton = r.text(node["skeleton"], key + ".skeleton");
+      if (!skeleton) skeleton = r.text(node["body_model"], key + ".body_model");
+      e.skeleton = skeleton.value_or("");
       if (e.skeleton.empty())
-        errors.push_back(where + ": missing key 'skeleton' (body-model name or YAML path)");
-      read_string(node, "sensor_log", e.sensor_log, errors, where, false);
-      read_string(node, "sequence", e.sequence, errors, where, false);
-      read_int(node, "first_frame", e.first_frame, errors, where);
-      read_int(node, "last_frame", e.last_frame, errors, where);
+        r.problem(key + ".skeleton", "missing or empty (expected a body-model name or YAML path)");
+      e.sensor_log = r.text(node["sensor_log"], key + ".sensor_log").value_or("");
+      e.sequence = r.text(node["sequence"], key + ".sequence").value_or("");
+      e.first_frame = r.integer(node["first_frame"], key + ".first_frame").value_or(e.first_frame);
+      e.last_frame = r.integer(node["last_frame"], key + ".last_frame").value_or(e.last_frame);
       e.path = resolve(m.data_root, e.file);
       if (!e.sensor_log.empty()) e.sensor_log_path = resolve(m.data_root, e.sensor_log);
       if (e.sequence.empty()) e.sequence = fs::path(e.file).stem().string();
@@ -207,9 +160,7 @@ Manifest parse_manifest(const std::string& path, const std::string& data_root_ov
       ++index;
     }
   }
-  if (!errors.empty())
-    throw FormatError("manifest " + path + ": " + std::to_string(errors.size()) +
-                      " problem(s):" + join_lines(errors));
+  r.throw_if_problems();
   return m;
 }
 

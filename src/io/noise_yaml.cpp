@@ -1,13 +1,12 @@
 #include "io/noise_yaml.hpp"
 
 #include "imupose/core/error.hpp"
-
-#include <opencv2/core.hpp>
+#include "io/yaml_reader.hpp"
 
 #include <cmath>
 #include <filesystem>
 #include <map>
-#include <vector>
+#include <set>
 
 namespace imupose::io {
 
@@ -16,25 +15,19 @@ NoiseParams load_noise_params(const std::string& path) {
   if (!std::filesystem::is_regular_file(path, ec))
     throw Error("noise file '" + path +
                 "' does not exist (expected none, default, white:DEG or a YAML file)");
-  cv::FileStorage storage;
-  try {
-    storage.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
-  } catch (const cv::Exception& e) {
-    throw FormatError("noise file " + path + ": not valid YAML: " + e.what());
-  }
-  if (!storage.isOpened()) throw FormatError("noise file " + path + ": cannot be parsed as YAML");
-  const cv::FileNode root = storage.root();
-  if (!root.isMap()) throw FormatError("noise file " + path + ": top level must be a mapping");
+  const std::string label = "noise file " + path;
+  const YamlNode root = YamlDocument::open_file(path, label).root();
+  YamlReader r(label, YamlReader::Mode::kCollect);
+  if (!root.is_map()) r.fail("(top level)", "found " + root.kind() + ", expected a map of keys");
 
   NoiseParams p;
-  std::vector<std::string> errors;
-  const cv::FileNode base = root["base"];
-  if (!base.empty() && !base.isNone()) {
-    const std::string b = base.isString() ? static_cast<std::string>(base) : std::string();
+  const YamlNode base = root["base"];
+  if (!base.is_none()) {
+    const std::string b = base.is_string() ? base.as_string() : std::string();
     if (b == "default") {
       p = NoiseParams::defaults();
     } else if (b != "none") {
-      errors.push_back("key 'base' must be 'none' or 'default'");
+      r.problem("base", "found " + base.kind() + ", expected 'none' or 'default'");
     }
   }
   constexpr double kDeg = kPi / 180.0;
@@ -47,27 +40,17 @@ NoiseParams load_noise_params(const std::string& path) {
       {"bias_tau_s", {&p.bias_tau, 1.0}},          {"yaw_walk_deg_per_sqrt_s", {&p.yaw_walk, kDeg}},
       {"quantum_deg", {&p.quantum, kDeg}},         {"dropout_rate_hz", {&p.dropout_rate, 1.0}},
       {"dropout_mean_s", {&p.dropout_mean_s, 1.0}}};
+  std::set<std::string> known{"base"};
+  for (const auto& f : fields) known.insert(f.first);
+  r.check_keys(root, "", known);
+  // Over the keys present, so that a key without a value is a problem, not a default.
   for (const std::string& key : root.keys()) {
-    if (key == "base") continue;
     const auto it = fields.find(key);
-    if (it == fields.end()) {
-      std::string known;
-      for (const auto& f : fields) known += (known.empty() ? "" : ", ") + f.first;
-      errors.push_back("unknown key '" + key + "' (known: base, " + known + ")");
-      continue;
-    }
-    const cv::FileNode n = root[key];
-    if (!n.isReal() && !n.isInt()) {
-      errors.push_back("key '" + key + "' must be a number");
-      continue;
-    }
-    *it->second.value = static_cast<double>(n) * it->second.scale;
+    if (it == fields.end()) continue;
+    if (const auto v = r.number(root[key], key, YamlReader::Need::kRequired))
+      *it->second.value = *v * it->second.scale;
   }
-  if (!errors.empty()) {
-    std::string msg = "noise file " + path + ": " + std::to_string(errors.size()) + " problem(s):";
-    for (const auto& e : errors) msg += "\n  - " + e;
-    throw FormatError(msg);
-  }
+  r.throw_if_problems();
   try {
     p.validate();
   } catch (const InvalidArgument& e) {

@@ -1,7 +1,5 @@
 #include "server/config.hpp"
 
-#include <opencv2/core.hpp>
-
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -10,6 +8,7 @@
 
 #include "imupose/core/angles.hpp"
 #include "imupose/core/error.hpp"
+#include "io/yaml_reader.hpp"
 
 namespace imupose::server {
 
@@ -19,112 +18,28 @@ namespace {
   throw FormatError(path + ": " + key + ": " + what);
 }
 
-std::string node_kind(const cv::FileNode& n) {
-  if (n.isNone()) return "nothing";
-  if (n.isMap()) return "a map";
-  if (n.isSeq()) return "a sequence";
-  if (n.isString()) return "the string '" + static_cast<std::string>(n) + "'";
-  if (n.isInt()) return "the integer " + std::to_string(static_cast<int>(n));
-  if (n.isReal()) return "the number " + std::to_string(static_cast<double>(n));
-  return "an unknown node";
-}
+using io::YamlNode;
+using io::YamlReader;
+using Need = YamlReader::Need;
 
-std::string scalar_text(const cv::FileNode& n) {
-  if (n.isString()) return static_cast<std::string>(n);
-  if (n.isInt()) return std::to_string(static_cast<int>(n));
-  if (n.isReal()) {
-    std::ostringstream os;
-    os.precision(17);
-    os << static_cast<double>(n);
-    return os.str();
-  }
-  return {};
-}
-
-struct Reader {
-  std::string path;
-
-  std::string string(const cv::FileNode& parent, const std::string& name, const std::string& key,
-                     const std::string& fallback, bool required = false) const {
-    const cv::FileNode n = parent[name];
-    if (n.isNone()) {
-      if (required) fail(path, key, "missing (expected a string)");
-      return fallback;
-    }
-    if (!n.isString()) fail(path, key, "found " + node_kind(n) + ", expected a string");
-    return static_cast<std::string>(n);
-  }
-
-  double number(const cv::FileNode& parent, const std::string& name, const std::string& key, double fallback,
-                double lo, double hi) const {
-    const cv::FileNode n = parent[name];
-    if (n.isNone()) return fallback;
-    if (!n.isInt() && !n.isReal()) fail(path, key, "found " + node_kind(n) + ", expected a number");
-    const double v = n.isInt() ? static_cast<double>(static_cast<int>(n)) : static_cast<double>(n);
-    if (!std::isfinite(v) || v < lo || v > hi) {
-      std::ostringstream os;
-      os << "value " << v << " out of range, expected " << lo << " .. " << hi;
-      fail(path, key, os.str());
-    }
-    return v;
-  }
-
-  bool boolean(const cv::FileNode& parent, const std::string& name, const std::string& key,
-               bool fallback) const {
-    const cv::FileNode n = parent[name];
-    if (n.isNone()) return fallback;
-    if (n.isInt()) {
-      const int v = static_cast<int>(n);
-      if (v == 0 || v == 1) return v == 1;
-    }
-    if (n.isString()) {
-      const std::string s = static_cast<std::string>(n);
-      if (s == "true" || s == "yes" || s == "on") return true;
-      if (s == "false" || s == "no" || s == "off") return false;
-    }
-    fail(path, key, "found " + node_kind(n) + ", expected true/false (or 1/0)");
-  }
-
-  std::vector<std::string> strings(const cv::FileNode& n, const std::string& key) const {
-    if (!n.isSeq()) fail(path, key, "found " + node_kind(n) + ", expected a sequence of strings");
-    std::vector<std::string> out;
-    int i = 0;
-    for (const auto& e : n) {
-      if (!e.isString())
-        fail(path, key + "[" + std::to_string(i) + "]", "found " + node_kind(e) + ", expected a string");
-      out.push_back(static_cast<std::string>(e));
-      ++i;
-    }
-    return out;
-  }
-
-  void check_keys(const cv::FileNode& map, const std::string& key,
-                  const std::set<std::string>& allowed) const {
-    for (const auto& name : map.keys())
-      if (allowed.count(name) == 0) {
-        std::string list;
-        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        fail(path, key.empty() ? name : key + "." + name, "unknown key (expected one of: " + list + ")");
-      }
-  }
-};
-
-void flatten(const cv::FileNode& n, const std::string& prefix, const std::string& path,
-             const std::string& key, std::map<std::string, std::string>& out) {
+// A sensor's own keys, as flat text parameters: nested maps become dotted names, sequences of
+// scalars comma-separated text.
+void flatten(const YamlNode& n, const std::string& prefix, YamlReader& r, const std::string& key,
+             std::map<std::string, std::string>& out) {
   for (const auto& name : n.keys()) {
-    const cv::FileNode c = n[name];
+    const YamlNode c = n[name];
     const std::string full = prefix.empty() ? name : prefix + "." + name;
-    if (c.isMap()) {
-      flatten(c, full, path, key, out);
-    } else if (c.isSeq()) {
+    if (c.is_map()) {
+      flatten(c, full, r, key, out);
+    } else if (c.is_seq()) {
       std::string joined;
-      for (const auto& e : c) {
-        if (e.isMap() || e.isSeq()) fail(path, key + "." + full, "nested sequences are not supported here");
-        joined += (joined.empty() ? "" : ",") + scalar_text(e);
+      for (const YamlNode& e : c.elements()) {
+        if (e.is_map() || e.is_seq()) r.fail(key + "." + full, "nested sequences are not supported here");
+        joined += (joined.empty() ? "" : ",") + e.scalar_text();
       }
       out[full] = joined;
     } else {
-      out[full] = scalar_text(c);
+      out[full] = c.scalar_text();
     }
   }
 }
@@ -175,34 +90,25 @@ std::string resolve_relative(const std::string& config_path, const std::string& 
 }
 
 ServerConfig parse_server_config(const std::string& yaml, const std::string& path) {
-  cv::FileStorage fs;
-  try {
-    // FileStorage wants the YAML directive; accept files without it.
-    const std::string text = yaml.rfind("%YAML", 0) == 0 ? yaml : "%YAML:1.0\n---\n" + yaml;
-    fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
-  } catch (const cv::Exception& e) {
-    throw FormatError(path + ": not a valid YAML file: " + e.msg);
-  }
-  if (!fs.isOpened()) throw FormatError(path + ": not a valid YAML file");
-  const Reader r{path};
-  const cv::FileNode root = fs.root();
-  if (!root.isMap()) fail(path, "(top level)", "expected a map of keys");
+  const YamlNode root = io::YamlDocument::parse_text(yaml, path).root();
+  YamlReader r(path);
+  if (!root.is_map()) fail(path, "(top level)", "expected a map of keys");
   r.check_keys(
       root, "",
       {"model", "sites", "sensors", "output", "lcm", "timeouts", "calibration", "latency", "log_level"});
 
   ServerConfig c;
   c.path = path;
-  c.model_path = resolve_relative(path, r.string(root, "model", "model", "", true));
+  c.model_path = resolve_relative(path, r.string(root["model"], "model", Need::kRequired).value_or(""));
   if (c.model_path.empty()) fail(path, "model", "empty path");
-  c.log_level = r.string(root, "log_level", "log_level", "info");
+  c.log_level = r.string(root["log_level"], "log_level").value_or("info");
   if (std::set<std::string>{"trace", "debug", "info", "warn", "error", "critical", "off"}.count(
           c.log_level) == 0)
     fail(path, "log_level",
          "'" + c.log_level + "', expected trace, debug, info, warn, error, critical or off");
 
-  if (root["sites"].isNone()) fail(path, "sites", "missing (expected the body sites in model input order)");
-  c.sites = r.strings(root["sites"], "sites");
+  if (root["sites"].is_none()) fail(path, "sites", "missing (expected the body sites in model input order)");
+  c.sites = r.strings(root["sites"], "sites").value_or(std::vector<std::string>{});
   if (c.sites.empty()) fail(path, "sites", "empty, expected at least one site");
   if (c.sites.size() > 31) fail(path, "sites", "more than 31 sites (status bit masks are 32-bit)");
   for (std::size_t i = 0; i < c.sites.size(); ++i)
@@ -210,29 +116,30 @@ ServerConfig parse_server_config(const std::string& yaml, const std::string& pat
       if (c.sites[i] == c.sites[j])
         fail(path, "sites[" + std::to_string(i) + "]", "duplicate site '" + c.sites[i] + "'");
 
-  const cv::FileNode sensors = root["sensors"];
-  if (sensors.isNone()) fail(path, "sensors", "missing (expected a sequence of sensor inputs)");
-  if (!sensors.isSeq()) fail(path, "sensors", "found " + node_kind(sensors) + ", expected a sequence");
+  const YamlNode sensors = root["sensors"];
+  if (sensors.is_none()) fail(path, "sensors", "missing (expected a sequence of sensor inputs)");
+  r.sequence(sensors, "sensors");
   std::vector<int> served(c.sites.size(), -1);
   int i = 0;
-  for (const auto& s : sensors) {
+  for (const YamlNode& s : sensors.elements()) {
     const std::string key = "sensors[" + std::to_string(i) + "]";
-    if (!s.isMap()) fail(path, key, "found " + node_kind(s) + ", expected a map with 'type' and 'site'");
+    if (!s.is_map()) fail(path, key, "found " + s.kind() + ", expected a map with 'type' and 'site'");
     SensorConfig sc;
     sc.key = key;
     sc.config_path = path;
-    sc.type = r.string(s, "type", key + ".type", "", true);
-    if (!s["site"].isNone() && !s["sites"].isNone())
+    sc.type = r.string(s["type"], key + ".type", Need::kRequired).value_or("");
+    if (!s["site"].is_none() && !s["sites"].is_none())
       fail(path, key, "give either 'site' or 'sites', not both");
-    if (!s["site"].isNone()) {
-      sc.sites.push_back(r.string(s, "site", key + ".site", ""));
-    } else if (!s["sites"].isNone()) {
-      sc.sites = r.strings(s["sites"], key + ".sites");
+    if (!s["site"].is_none()) {
+      sc.sites.push_back(r.string(s["site"], key + ".site").value_or(""));
+    } else if (!s["sites"].is_none()) {
+      sc.sites = r.strings(s["sites"], key + ".sites").value_or(std::vector<std::string>{});
     } else {
       fail(path, key + ".site", "missing (expected the body site this sensor is worn on)");
     }
     for (std::size_t k = 0; k < sc.sites.size(); ++k) {
-      const std::string skey = s["site"].isNone() ? key + ".sites[" + std::to_string(k) + "]" : key + ".site";
+      const std::string skey =
+          s["site"].is_none() ? key + ".sites[" + std::to_string(k) + "]" : key + ".site";
       const int idx = c.site_index(sc.sites[k]);
       if (idx < 0) fail(path, skey, "unknown site '" + sc.sites[k] + "' (not in 'sites')");
       if (served[static_cast<std::size_t>(idx)] >= 0)
@@ -243,17 +150,17 @@ ServerConfig parse_server_config(const std::string& yaml, const std::string& pat
     }
     for (const auto& name : s.keys()) {
       if (name == "type" || name == "site" || name == "sites") continue;
-      const cv::FileNode v = s[name];
-      if (v.isMap()) {
+      const YamlNode v = s[name];
+      if (v.is_map()) {
         std::map<std::string, std::string> sub;
-        flatten(v, name, path, key, sub);
+        flatten(v, name, r, key, sub);
         sc.params.insert(sub.begin(), sub.end());
-      } else if (v.isSeq()) {
+      } else if (v.is_seq()) {
         std::string joined;
-        for (const auto& e : v) joined += (joined.empty() ? "" : ",") + scalar_text(e);
+        for (const YamlNode& e : v.elements()) joined += (joined.empty() ? "" : ",") + e.scalar_text();
         sc.params[name] = joined;
       } else {
-        sc.params[name] = scalar_text(v);
+        sc.params[name] = v.scalar_text();
       }
     }
     // Paths of file-based inputs are relative to the config file.
@@ -268,12 +175,11 @@ ServerConfig parse_server_config(const std::string& yaml, const std::string& pat
     if (served[k] < 0)
       fail(path, "sites[" + std::to_string(k) + "]", "site '" + c.sites[k] + "' is served by no sensor");
 
-  const cv::FileNode out = root["output"];
-  if (!out.isNone()) {
-    if (!out.isMap()) fail(path, "output", "found " + node_kind(out) + ", expected a map");
+  const YamlNode out = root["output"];
+  if (r.map(out, "output")) {
     r.check_keys(out, "output", {"trigger", "rate_hz", "master_site", "variance"});
-    c.output.variance = r.boolean(out, "variance", "output.variance", true);
-    const std::string trig = r.string(out, "trigger", "output.trigger", "rate");
+    c.output.variance = r.boolean(out["variance"], "output.variance").value_or(true);
+    const std::string trig = r.string(out["trigger"], "output.trigger").value_or("rate");
     if (trig == "rate") {
       c.output.trigger = TriggerMode::kRate;
     } else if (trig == "master") {
@@ -281,8 +187,9 @@ ServerConfig parse_server_config(const std::string& yaml, const std::string& pat
     } else {
       fail(path, "output.trigger", "'" + trig + "', expected 'rate' or 'master'");
     }
-    c.output.rate_hz = r.number(out, "rate_hz", "output.rate_hz", 100.0, 1.0, 2000.0);
-    c.output.master_site = r.string(out, "master_site", "output.master_site", "");
+    c.output.rate_hz =
+        r.number(out["rate_hz"], "output.rate_hz", Need::kOptional, 1.0, 2000.0).value_or(100.0);
+    c.output.master_site = r.string(out["master_site"], "output.master_site").value_or("");
   }
   if (c.output.trigger == TriggerMode::kMaster) {
     if (c.output.master_site.empty())
@@ -291,44 +198,44 @@ ServerConfig parse_server_config(const std::string& yaml, const std::string& pat
       fail(path, "output.master_site", "unknown site '" + c.output.master_site + "' (not in 'sites')");
   }
 
-  const cv::FileNode lcm = root["lcm"];
-  if (!lcm.isNone()) {
-    if (!lcm.isMap()) fail(path, "lcm", "found " + node_kind(lcm) + ", expected a map");
+  const YamlNode lcm = root["lcm"];
+  if (r.map(lcm, "lcm")) {
     r.check_keys(
         lcm, "lcm",
         {"url", "pose_channel", "sensor_channel", "status_channel", "skeleton_channel", "calibrate_channel"});
-    c.lcm.url = r.string(lcm, "url", "lcm.url", c.lcm.url);
-    c.lcm.pose_channel = r.string(lcm, "pose_channel", "lcm.pose_channel", c.lcm.pose_channel);
-    c.lcm.sensor_channel = r.string(lcm, "sensor_channel", "lcm.sensor_channel", c.lcm.sensor_channel);
-    c.lcm.status_channel = r.string(lcm, "status_channel", "lcm.status_channel", c.lcm.status_channel);
-    c.lcm.skeleton_channel =
-        r.string(lcm, "skeleton_channel", "lcm.skeleton_channel", c.lcm.skeleton_channel);
-    c.lcm.calibrate_channel =
-        r.string(lcm, "calibrate_channel", "lcm.calibrate_channel", c.lcm.calibrate_channel);
+    const auto text = [&](const char* name, std::string& value) {
+      value = r.string(lcm[name], std::string("lcm.") + name).value_or(value);
+    };
+    text("url", c.lcm.url);
+    text("pose_channel", c.lcm.pose_channel);
+    text("sensor_channel", c.lcm.sensor_channel);
+    text("status_channel", c.lcm.status_channel);
+    text("skeleton_channel", c.lcm.skeleton_channel);
+    text("calibrate_channel", c.lcm.calibrate_channel);
     if (c.lcm.pose_channel.empty()) fail(path, "lcm.pose_channel", "empty, expected a channel name");
   }
 
-  const cv::FileNode lat = root["latency"];
-  if (!lat.isNone()) {
-    if (!lat.isMap()) fail(path, "latency", "found " + node_kind(lat) + ", expected a map");
+  const YamlNode lat = root["latency"];
+  if (r.map(lat, "latency")) {
     r.check_keys(lat, "latency", {"cpu_dma_latency_us"});
     const double us =
-        r.number(lat, "cpu_dma_latency_us", "latency.cpu_dma_latency_us", -1.0, -1.0, 2000000.0);
+        r.number(lat["cpu_dma_latency_us"], "latency.cpu_dma_latency_us", Need::kOptional, -1.0, 2000000.0)
+            .value_or(-1.0);
     if (us != std::floor(us)) fail(path, "latency.cpu_dma_latency_us", "not a whole number of microseconds");
     c.latency.cpu_dma_latency_us = static_cast<int>(us);
   }
 
-  const cv::FileNode to = root["timeouts"];
-  if (!to.isNone()) {
-    if (!to.isMap()) fail(path, "timeouts", "found " + node_kind(to) + ", expected a map");
+  const YamlNode to = root["timeouts"];
+  if (r.map(to, "timeouts")) {
     r.check_keys(to, "timeouts", {"degraded_ms", "hold_ms", "reconnect_min_ms", "reconnect_max_ms"});
-    c.timeouts.degraded_us =
-        ms_to_us(r.number(to, "degraded_ms", "timeouts.degraded_ms", 50.0, 1.0, 60000.0));
-    c.timeouts.hold_us = ms_to_us(r.number(to, "hold_ms", "timeouts.hold_ms", 500.0, 1.0, 600000.0));
-    c.timeouts.reconnect_min_us =
-        ms_to_us(r.number(to, "reconnect_min_ms", "timeouts.reconnect_min_ms", 100.0, 1.0, 60000.0));
-    c.timeouts.reconnect_max_us =
-        ms_to_us(r.number(to, "reconnect_max_ms", "timeouts.reconnect_max_ms", 5000.0, 1.0, 600000.0));
+    const auto ms = [&](const char* name, double fallback, double hi) {
+      return ms_to_us(
+          r.number(to[name], std::string("timeouts.") + name, Need::kOptional, 1.0, hi).value_or(fallback));
+    };
+    c.timeouts.degraded_us = ms("degraded_ms", 50.0, 60000.0);
+    c.timeouts.hold_us = ms("hold_ms", 500.0, 600000.0);
+    c.timeouts.reconnect_min_us = ms("reconnect_min_ms", 100.0, 60000.0);
+    c.timeouts.reconnect_max_us = ms("reconnect_max_ms", 5000.0, 600000.0);
   }
   if (c.timeouts.hold_us < c.timeouts.degraded_us)
     fail(path, "timeouts.hold_ms",
@@ -336,29 +243,28 @@ ServerConfig parse_server_config(const std::string& yaml, const std::string& pat
   if (c.timeouts.reconnect_max_us < c.timeouts.reconnect_min_us)
     fail(path, "timeouts.reconnect_max_ms", "shorter than timeouts.reconnect_min_ms");
 
-  const cv::FileNode cal = root["calibration"];
-  if (!cal.isNone()) {
-    if (!cal.isMap()) fail(path, "calibration", "found " + node_kind(cal) + ", expected a map");
+  const YamlNode cal = root["calibration"];
+  if (r.map(cal, "calibration")) {
     r.check_keys(cal, "calibration", {"on_start", "duration_s", "file", "reference"});
-    c.calibration.on_start = r.boolean(cal, "on_start", "calibration.on_start", false);
-    c.calibration.duration_s = r.number(cal, "duration_s", "calibration.duration_s", 3.0, 0.1, 600.0);
-    c.calibration.file = resolve_relative(path, r.string(cal, "file", "calibration.file", ""));
-    const cv::FileNode ref = cal["reference"];
-    if (!ref.isNone()) {
-      if (!ref.isMap())
+    c.calibration.on_start = r.boolean(cal["on_start"], "calibration.on_start").value_or(false);
+    c.calibration.duration_s =
+        r.number(cal["duration_s"], "calibration.duration_s", Need::kOptional, 0.1, 600.0).value_or(3.0);
+    c.calibration.file = resolve_relative(path, r.string(cal["file"], "calibration.file").value_or(""));
+    const YamlNode ref = cal["reference"];
+    if (!ref.is_none()) {
+      if (!ref.is_map())
         fail(path, "calibration.reference",
-             "found " + node_kind(ref) + ", expected a map site: [yaw, pitch, roll] (degrees)");
+             "found " + ref.kind() + ", expected a map site: [yaw, pitch, roll] (degrees)");
       for (const auto& site : ref.keys()) {
         const std::string key = "calibration.reference." + site;
         if (c.site_index(site) < 0) fail(path, key, "unknown site '" + site + "' (not in 'sites')");
-        const cv::FileNode v = ref[site];
-        if (!v.isSeq() || v.size() != 3)
-          fail(path, key, "found " + node_kind(v) + ", expected [yaw, pitch, roll] in degrees");
+        const YamlNode v = ref[site];
+        if (!v.is_seq() || v.size() != 3)
+          fail(path, key, "found " + v.kind() + ", expected [yaw, pitch, roll] in degrees");
         std::vector<double> ypr;
-        for (const auto& e : v) {
-          if (!e.isInt() && !e.isReal())
-            fail(path, key, "found " + node_kind(e) + ", expected a number (degrees)");
-          const double deg = e.isInt() ? static_cast<double>(static_cast<int>(e)) : static_cast<double>(e);
+        for (const YamlNode& e : v.elements()) {
+          if (!e.is_number()) fail(path, key, "found " + e.kind() + ", expected a number (degrees)");
+          const double deg = e.as_double();
           if (!std::isfinite(deg) || std::abs(deg) > 360.0)
             fail(path, key, "angle out of range, expected -360 .. 360 degrees");
           ypr.push_back(deg * kPi / 180.0);

@@ -95,21 +95,22 @@ TEST(BodyModelYaml, ErrorsNameFileAndKeys) {
                       {"bad.yaml", "joints[4].chain", "'tail'"});
   expect_format_error(replace(valid_yaml(), "name: s1b, component: 1", "name: s1b, component: 3"),
                       {"bad.yaml", "joints[1].dofs[1].component", "expected 0, 1 or 2"});
-  expect_format_error(replace(valid_yaml(), "name: tiny\n", ""), {"key 'name'", "missing"});
+  expect_format_error(replace(valid_yaml(), "name: tiny\n", ""),
+                      {"body model bad.yaml", "name: missing (expected a string)"});
   expect_format_error(replace(valid_yaml(), "order: XZY", "order: XXY"), {"joints[1].order"});
   expect_format_error(replace(valid_yaml(), "length_scale: 0.01", "length_scale: metres"),
-                      {"length_scale", "number"});
+                      {"length_scale: found the string 'metres', expected a number"});
   expect_format_error(
       replace(valid_yaml(), "wxyz: [0.7071067811865476, 0, 0.7071067811865476, 0]", "wxyz: [1, 2]"),
-      {"reference_pose[0].wxyz", "4 numbers"});
+      {"reference_pose[0].wxyz: found a sequence of 2 items, expected a sequence of 4 numbers"});
   // Several problems are all reported at once.
   expect_format_error(
       replace(replace(valid_yaml(), "chain: left_arm", "chain: tail"), "up_axis: Y", "up_axis: W"),
-      {"2 problems", "joints[4].chain", "up_axis"});
+      {"2 problem(s)", "joints[4].chain: 'tail', expected torso", "up_axis: 'W', expected Y or Z"});
   // Structural: 34 dofs.
   expect_format_error(replace(valid_yaml(), ", { name: p2, component: 2 }", ""), {"bad.yaml", "has 34 dofs"});
   // Not YAML at all.
-  expect_format_error("joints: [ { name: a,\n", {"bad.yaml", "not valid YAML"});
+  expect_format_error("joints: [ { name: a,\n", {"bad.yaml: not a valid YAML file"});
   EXPECT_THROW((void)load_body_model(kModels + "/does_not_exist.yaml"), Error);
 }
 

@@ -137,24 +137,48 @@ TEST_F(ManifestTest, ListsAllProblemsAtOnce) {
   EXPECT_EQ(load_manifest(strict, o).entries.size(), 1u);
 }
 
+// The FormatError message of parsing the manifest at `path` (a test failure when there is none).
+std::string parse_error(const std::string& path) {
+  try {
+    (void)parse_manifest(path);
+  } catch (const FormatError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected FormatError from " << path;
+  return {};
+}
+
 TEST_F(ManifestTest, StructuralErrorsListedTogether) {
   const std::string p = manifest(
       "  - { file: \"walk/a.bvh\", activity: walk, skeleton: tiny }\n"
       "  - { file: \"walk/a.bvh\", actor: x, skeleton: tiny, first_frame: abc }\n"
       "  - just a string\n");
-  try {
-    (void)parse_manifest(p);
-    FAIL() << "expected FormatError";
-  } catch (const FormatError& e) {
-    const std::string msg = e.what();
-    EXPECT_THAT(msg, HasSubstr("entries[0]: missing key 'actor'"));
-    EXPECT_THAT(msg, HasSubstr("entries[1]: missing key 'activity'"));
-    EXPECT_THAT(msg, HasSubstr("entries[1]: key 'first_frame' must be an integer"));
-    EXPECT_THAT(msg, HasSubstr("entries[2]: must be a mapping"));
-  }
+  const std::string msg = parse_error(p);
+  EXPECT_THAT(msg, HasSubstr("manifest " + p + ": 4 problem(s):"));
+  EXPECT_THAT(msg, HasSubstr("entries[0].actor: missing (expected a string)"));
+  EXPECT_THAT(msg, HasSubstr("entries[1].activity: missing (expected a string)"));
+  EXPECT_THAT(msg, HasSubstr("entries[1].first_frame: found the string 'abc', expected an integer"));
+  EXPECT_THAT(msg, HasSubstr("entries[2]: found the string 'just a string', expected a map"));
   EXPECT_THROW((void)parse_manifest((root_ / "nope.yaml").string()), Error);
   std::ofstream(root_ / "bad.yaml") << "%YAML:1.0\n---\nentries: [ {{ \n";
   EXPECT_THROW((void)parse_manifest((root_ / "bad.yaml").string()), FormatError);
+}
+
+TEST_F(ManifestTest, EmptyAndMistypedValuesNameTheirKey) {
+  const std::string p = manifest(
+      "  - { file: \"walk/a.bvh\", actor: \"\", activity: walk, skeleton: [a, b] }\n", "min_frames: many\n");
+  const std::string msg = parse_error(p);
+  EXPECT_THAT(msg, HasSubstr("manifest " + p + ": 4 problem(s):"));
+  EXPECT_THAT(msg, HasSubstr("min_frames: found the string 'many', expected an integer"));
+  EXPECT_THAT(msg, HasSubstr("entries[0].actor: empty, expected a non-empty string"));
+  EXPECT_THAT(msg, HasSubstr("entries[0].skeleton: found a sequence of 2 items, expected a string"));
+  EXPECT_THAT(msg,
+              HasSubstr("entries[0].skeleton: missing or empty (expected a body-model name or YAML path)"));
+  // An unquoted number is an id, taken as text.
+  const Manifest m =
+      parse_manifest(manifest("  - { file: \"walk/a.bvh\", actor: 7, activity: walk, body_model: tiny }\n"));
+  EXPECT_EQ(m.entries[0].actor, "7");
+  EXPECT_EQ(m.entries[0].skeleton, "tiny");
 }
 
 TEST_F(ManifestTest, DeclaredFrames) {

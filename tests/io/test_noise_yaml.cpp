@@ -42,10 +42,20 @@ TEST(NoiseYaml, UnknownKeysAndBadValuesListed) {
     FAIL();
   } catch (const FormatError& e) {
     EXPECT_THAT(e.what(), HasSubstr("3 problem(s)"));
-    EXPECT_THAT(e.what(), HasSubstr("unknown key 'white_sd'"));
-    EXPECT_THAT(e.what(), HasSubstr("key 'bias_sd_deg' must be a number"));
-    EXPECT_THAT(e.what(), HasSubstr("key 'base' must be 'none' or 'default'"));
+    EXPECT_THAT(e.what(), HasSubstr("noise file " + p + ": "));
+    EXPECT_THAT(e.what(), HasSubstr("white_sd: unknown key (expected one of: base, bias_sd_deg,"));
+    EXPECT_THAT(e.what(), HasSubstr("bias_sd_deg: found the string 'x', expected a number"));
+    EXPECT_THAT(e.what(), HasSubstr("base: found the string 'loud', expected 'none' or 'default'"));
   }
+  // The top level must be a map.
+  const std::string list = write_temp("%YAML:1.0\n---\n[1, 2]\n");
+  try {
+    (void)load_noise_params(list);
+    FAIL();
+  } catch (const FormatError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("noise file " + list + ": (top level): found a sequence of 2 items"));
+  }
+  std::remove(list.c_str());
   const std::string q = write_temp("%YAML:1.0\n---\nwhite_sd_deg: -1\n");
   EXPECT_THROW((void)load_noise_params(q), InvalidArgument);
   std::remove(q.c_str());

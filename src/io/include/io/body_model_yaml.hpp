@@ -1,5 +1,5 @@
 // Body model YAML files (models/body/*.yaml, schema in models/body/README.md), read with
-// cv::FileStorage, and auto-detection of the shipped body model that fits a skeleton.
+// io/yaml_reader.hpp, and auto-detection of the shipped body model that fits a skeleton.
 #pragma once
 
 #include <filesystem>
@@ -17,7 +17,8 @@ namespace imupose::io {
 /// when it is malformed or does not define exactly BodyModel::kNumDofs dofs.
 [[nodiscard]] BodyModel load_body_model(const std::filesystem::path& path);
 
-/// Parses body-model YAML text; `source` names it in messages. A missing "%YAML" header is added.
+/// Parses body-model YAML text; `source` names it in messages ("body model <source>: N problem(s):").
+/// A missing "%YAML" header is added.
 [[nodiscard]] BodyModel parse_body_model(const std::string& yaml_text, const std::string& source = "<yaml>");
 
 /// The folders default_body_model_dir() considers, in order: $IMUPOSE_BODY_MODEL_DIR (only when

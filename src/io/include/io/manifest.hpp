@@ -1,6 +1,6 @@
-// Dataset manifests: which recordings make up a training/evaluation set (issue 4, "Dataset manifests").
+// Dataset manifests: which recordings make up a training/evaluation set.
 //
-// A manifest is YAML (read with OpenCV FileStorage):
+// A manifest is YAML (read with io/yaml_reader.hpp; the file must start with the %YAML directive):
 //
 //   %YAML:1.0
 //   ---
@@ -22,9 +22,9 @@
 // clean-up of leading reference-pose frames.
 //
 // Loading reports ALL problems at once: structural ones (not a mapping, missing or mistyped keys) as
-// one FormatError; content problems (missing/unreadable file, unknown activity or skeleton, a take
-// shorter than the minimum, a bad frame range) as one InvalidArgument, or, with skip_bad, as warnings
-// with the bad entries dropped.
+// one FormatError ("manifest <path>: N problem(s):" and one "<key>: found ..., expected ..." each); content
+// problems (missing/unreadable file, unknown activity or skeleton, a take shorter than the minimum, a bad
+// frame range) as one InvalidArgument, or, with skip_bad, as warnings with the bad entries dropped.
 #pragma once
 
 #include <string>

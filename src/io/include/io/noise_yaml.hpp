@@ -1,4 +1,4 @@
-// Sensor noise parameters from a YAML file (OpenCV FileStorage), and the --noise option's parser.
+// Sensor noise parameters from a YAML file (io/yaml_reader.hpp), and the --noise option's parser.
 //
 //   %YAML:1.0
 //   ---
