@@ -1,7 +1,7 @@
 // posesynth: a BVH take -> the tabular training CSV (sequence, activity, x:<sensor feature>,
 // y:<joint dof> in radians) through virtual orientation sensors with a noise model, and optionally the
 // raw sensor log (utime,site,yaw_rad,pitch_rad,roll_rad) that poseserver's replay input reads.
-// Thin: parse the command line, call the dataset builder (src/dataset/dataset_builder.hpp), write.
+// Thin: parse the command line, call the dataset builder (dataset/dataset_builder.hpp), write.
 #include <CLI/CLI.hpp>
 
 #include "imupose/core/error.hpp"

@@ -116,7 +116,7 @@ using BuildProgress = std::function<void(int, int, const io::ManifestEntry&)>;
                                                 const std::vector<std::string>& sites,
                                                 std::int64_t start_utime = 0);
 
-/// The tabular CSV (src/io/csv_table.hpp format: sequence, activity, x:<feature>..., y:<dof>...),
+/// The tabular CSV (io/csv_table.hpp format: sequence, activity, x:<feature>..., y:<dof>...),
 /// written atomically.
 void write_training_csv(const std::string& path, const TrainingSet& set);
 

@@ -1,5 +1,5 @@
-// Builds poseeval's in-memory datasets from a manifest (src/io/manifest.hpp) with the dataset builder
-// (src/dataset/dataset_builder.hpp): virtual sensors from the mocap, the chosen noise model, features, and
+// Builds poseeval's in-memory datasets from a manifest (io/manifest.hpp) with the dataset builder
+// (dataset/dataset_builder.hpp): virtual sensors from the mocap, the chosen noise model, features, and
 // the body model's 35 joint angles per take.
 #pragma once
 

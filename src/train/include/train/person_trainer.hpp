@@ -1,8 +1,8 @@
-// Trains one person's Model from a dataset manifest (issue 5, posetrain --manifest): a GP per activity
+// Trains one person's Model from a dataset manifest (posetrain --manifest): a GP per activity
 // (Section 2.2-2.3, θ by marginal likelihood) on that person's takes, and the one-vs-all SVM (Section
 // 2.4, (C, γ) by grouped cross-validation) on all of that person's frames, with the sensor layout,
 // feature representation, body model and window settings recorded in the model metadata.
-// The manifest side only: the takes are built with the dataset builder (src/dataset/dataset_builder.hpp) and
+// The manifest side only: the takes are built with the dataset builder (dataset/dataset_builder.hpp) and
 // trained by the shared back end imupose::train::train_model (src/train, also behind posetrain --csv).
 // posetrain wires its command line to train_person_model(); the demo-model tool uses it too.
 #pragma once
