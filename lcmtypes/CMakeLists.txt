@@ -3,8 +3,10 @@
 #    imupose_lcmtypes (alias imupose::lcmtypes) as a SYSTEM include dir (generated code, not ours to lint);
 #  - Python modules into <build>/lcmtypes/python/imupose/ for users (pip `lcm`), target imupose_lcmtypes_py.
 find_program(LCM_GEN_EXECUTABLE lcm-gen REQUIRED)
-file(GLOB imupose_lcm_files CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.lcm")
-list(SORT imupose_lcm_files)
+set(imupose_lcm_files "")
+foreach(type IN ITEMS calibrate_t pose_t sensor_frame_t skeleton_t status_t)
+  list(APPEND imupose_lcm_files "${CMAKE_CURRENT_SOURCE_DIR}/${type}.lcm")
+endforeach()
 
 set(lcm_cpp_dir "${CMAKE_CURRENT_BINARY_DIR}/cpp")
 set(lcm_py_dir "${CMAKE_CURRENT_BINARY_DIR}/python")
