@@ -37,6 +37,7 @@ class ModelEstimator final : public FrameEstimator {
 
   // output.variance: false must save the O(M^2) solve per active GP, not just hide its result.
   void set_compute_variance(bool on) override { est_.set_variance(on); }
+  bool computes_variance() const noexcept override { return est_.options().variance; }
 
  private:
   ModelInfo info_;

@@ -1,5 +1,6 @@
-// poseserver's model loader: the real Estimator behind the FrameEstimator seam. output.variance
-// (set_compute_variance) must switch the O(M^2) variance solve itself, not only hide its value.
+// poseserver's model loader: the real Estimator behind the FrameEstimator seam, compared with the
+// offline imupose::Estimator on the same frames. output.variance (set_compute_variance) must reach the
+// Estimator and switch its O(M^2) variance solve itself, not only hide the value.
 #include "server/model_loader.hpp"
 
 #include <gtest/gtest.h>
@@ -9,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "imupose/learn/estimator.hpp"
 #include "imupose/model/model_file.hpp"
 #include "support/test_model.hpp"
 
@@ -16,35 +18,72 @@ namespace {
 
 using namespace imupose;
 
-TEST(ModelLoader, VarianceSwitchReachesTheEstimator) {
-  const std::vector<std::string> sites = {"left_wrist", "right_wrist", "left_shin", "right_shin"};
-  const std::vector<Eigen::MatrixX3d> tracks = e2e::synthetic_tracks(400);
-  e2e::TestModelSpec spec;
-  spec.sites = sites;
-  spec.activities = 2;
-  spec.frames_per_activity = 60;
-  const std::string path = "/tmp/imupose_test_model_loader_" + std::to_string(getpid()) + ".imp";
-  save_model(e2e::make_test_model(tracks, spec), path);
-  const auto est = server::load_model_estimator(path, true);
-  std::remove(path.c_str());
-  server::PoseOutput out = est->make_output();
-  Eigen::VectorXd x(est->info().input_dim);
-  const SensorFeatures features(FeatureRepresentation::kGravity, 4);
-  Eigen::Matrix3Xd ypr(3, 4);
-  for (int s = 0; s < 4; ++s) ypr.col(s) = tracks[static_cast<std::size_t>(s)].row(5).transpose();
-  features.compute(ypr, x);
+class ModelLoader : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    tracks_ = e2e::synthetic_tracks(400);
+    e2e::TestModelSpec spec;
+    spec.sites = {"left_wrist", "right_wrist", "left_shin", "right_shin"};
+    spec.activities = 2;
+    spec.frames_per_activity = 60;
+    path_ = testing::TempDir() + "imupose_test_model_loader_" + std::to_string(getpid()) + ".imp";
+    save_model(e2e::make_test_model(tracks_, spec), path_);
+  }
+  void TearDown() override { std::remove(path_.c_str()); }
 
-  ASSERT_TRUE(est->update(x, out));
-  const double with = out.variance(0);
-  const Eigen::VectorXd pose = out.mean;
-  EXPECT_GT(with, 0.0);
-  est->set_compute_variance(false);
-  ASSERT_TRUE(est->update(x, out));
-  EXPECT_EQ(out.variance(0), 0.0);
-  EXPECT_EQ(out.mean, pose);  // the same frame again: the window is unchanged, so is the pose
+  /// The daemon's features of frame `k` of the synthetic tracks.
+  Eigen::VectorXd features(Eigen::Index k) const {
+    const SensorFeatures f(FeatureRepresentation::kGravity, 4);
+    Eigen::Matrix3Xd ypr(3, 4);
+    for (int s = 0; s < 4; ++s) ypr.col(s) = tracks_[static_cast<std::size_t>(s)].row(k).transpose();
+    Eigen::VectorXd x(f.dimension());
+    f.compute(ypr, x);
+    return x;
+  }
+
+  std::vector<Eigen::MatrixX3d> tracks_;
+  std::string path_;
+};
+
+TEST_F(ModelLoader, VarianceSwitchReachesTheEstimator) {
+  const auto est = server::load_model_estimator(path_, true);
+  ASSERT_TRUE(est->computes_variance());
+  // The offline Estimator with and without the variance: the window (so the pose) does not depend on it.
+  const Model model = load_model(path_);
+  EstimatorOptions with_variance;
+  with_variance.variance = true;
+  Estimator offline_on(model, with_variance);
+  Estimator offline_off(model, EstimatorOptions{});
+  server::PoseOutput out = est->make_output();
+  int frames_with_variance = 0;
+  for (Eigen::Index k = 0; k < 90; ++k) {
+    // Off for frames 30..59, back on after.
+    if (k == 30) est->set_compute_variance(false);
+    if (k == 60) est->set_compute_variance(true);
+    const bool on = k < 30 || k >= 60;
+    ASSERT_EQ(est->computes_variance(), on) << "frame " << k;
+    const Eigen::VectorXd x = features(k * 4);
+    ASSERT_TRUE(est->update(x, out));
+    ASSERT_TRUE(offline_on.update(x));
+    ASSERT_TRUE(offline_off.update(x));
+    ASSERT_EQ(offline_on.mean(), offline_off.mean()) << "frame " << k;
+    EXPECT_EQ(out.mean, offline_on.mean()) << "frame " << k;
+    if (on) {
+      EXPECT_GT(out.variance(0), 0.0) << "frame " << k;
+      EXPECT_EQ(out.variance(0), offline_on.variance()) << "frame " << k;
+      ++frames_with_variance;
+    } else {
+      EXPECT_EQ(out.variance(0), offline_off.variance()) << "frame " << k;
+    }
+  }
+  EXPECT_EQ(frames_with_variance, 60);
+}
+
+TEST_F(ModelLoader, VarianceOffFromTheStart) {
+  const auto est = server::load_model_estimator(path_, false);
+  EXPECT_FALSE(est->computes_variance());
   est->set_compute_variance(true);
-  ASSERT_TRUE(est->update(x, out));
-  EXPECT_DOUBLE_EQ(out.variance(0), with);
+  EXPECT_TRUE(est->computes_variance());
 }
 
 }  // namespace

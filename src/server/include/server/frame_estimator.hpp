@@ -1,5 +1,5 @@
 // The seam between poseserver's pipeline and the estimator (SVM -> activity window -> blended GP,
-// paper Eq. 6-7). The real implementation adapts imupose::Estimator (estimator_adapter.hpp); tests
+// paper Eq. 6-7). The real implementation adapts imupose::Estimator (model_loader.hpp); tests
 // use small fakes. One instance per stream: update() carries the activity window's state.
 #pragma once
 
@@ -48,6 +48,9 @@ class FrameEstimator {
   /// Whether update() computes the predictive variance (config output.variance). Called at start-up and
   /// reload, never per frame (it may rebuild buffers). Estimators without a variance ignore it.
   virtual void set_compute_variance(bool /*on*/) {}
+  /// Whether update() computes the variance now (what the last set_compute_variance() left in the
+  /// estimator itself). Estimators without a variance: false.
+  [[nodiscard]] virtual bool computes_variance() const noexcept { return false; }
   /// x: info().input_dim features. Returns false if the estimate failed (then `out` is unspecified).
   virtual bool update(const Eigen::Ref<const Eigen::VectorXd>& x, PoseOutput& out) noexcept = 0;
 
