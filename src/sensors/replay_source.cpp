@@ -16,7 +16,7 @@
 #include "imupose/core/error.hpp"
 #include "io/sensor_log.hpp"
 
-namespace imupose {
+namespace imupose::sensors {
 
 namespace {
 int find_site(const std::vector<std::string>& sites, const std::string& name) {
@@ -164,4 +164,4 @@ void ReplaySource::read_available(std::vector<SiteSample>& out) noexcept {
   }
 }
 
-}  // namespace imupose
+}  // namespace imupose::sensors

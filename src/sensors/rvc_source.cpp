@@ -5,7 +5,7 @@
 
 #include "imupose/core/error.hpp"
 
-namespace imupose {
+namespace imupose::sensors {
 
 RvcSource::RvcSource(std::unique_ptr<ByteStream> stream, int site, const Clock& clock)
     : stream_(std::move(stream)), site_(site), clock_(&clock) {
@@ -69,4 +69,4 @@ SourceCounters RvcSource::counters() const noexcept {
   return s;
 }
 
-}  // namespace imupose
+}  // namespace imupose::sensors

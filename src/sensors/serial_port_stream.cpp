@@ -8,7 +8,7 @@
 
 #include "imupose/core/error.hpp"
 
-namespace imupose {
+namespace imupose::sensors {
 
 namespace {
 std::string sp_message() {
@@ -122,4 +122,4 @@ std::ptrdiff_t SerialPortStream::read_some(std::uint8_t* buf, std::size_t n) noe
   return 0;
 }
 
-}  // namespace imupose
+}  // namespace imupose::sensors

@@ -11,7 +11,7 @@
 
 #include "imupose/core/error.hpp"
 
-namespace imupose {
+namespace imupose::sensors {
 
 namespace {
 speed_t baud_constant(int baud, const std::string& what) {
@@ -111,4 +111,4 @@ std::ptrdiff_t TtyStream::read_some(std::uint8_t* buf, std::size_t n) noexcept {
   }
 }
 
-}  // namespace imupose
+}  // namespace imupose::sensors

@@ -8,12 +8,12 @@
 
 #include "imupose/core/error.hpp"
 #include "sensors/serial_port_stream.hpp"
-#include "server/sensor_factory.hpp"
 #include "server/server.hpp"
 
 namespace imupose::server {
 
 int poseserver_main(int argc, char** argv, const EstimatorLoader& loader,
+                    const sensors::SourceFactories& source_factories,
                     const std::function<std::string()>& list_devices) {
   // Before anything can start a thread: the signals go to the loop's signalfd only.
   block_server_signals();
@@ -42,7 +42,7 @@ int poseserver_main(int argc, char** argv, const EstimatorLoader& loader,
     return rc == 0 ? 0 : 2;
   }
   if (list_ports) {
-    for (const auto& p : list_serial_ports()) {
+    for (const auto& p : sensors::list_serial_ports()) {
       std::printf("%s\t%s", p.name.c_str(), p.description.c_str());
       if (!p.usb_serial.empty())
         std::printf("\tusb_serial=%s\tvid=%04x\tpid=%04x", p.usb_serial.c_str(), p.usb_vid, p.usb_pid);
@@ -64,7 +64,7 @@ int poseserver_main(int argc, char** argv, const EstimatorLoader& loader,
   }
   if (check) {
     try {
-      const ServerConfig c = check_server_config(config, loader);
+      const ServerConfig c = check_server_config(config, loader, source_factories);
       std::printf("%s: ok (%zu sites, %zu sensor inputs, model %s)\n", config.c_str(), c.sites.size(),
                   c.sensors.size(), c.model_path.c_str());
       return 0;
@@ -82,6 +82,7 @@ int poseserver_main(int argc, char** argv, const EstimatorLoader& loader,
   try {
     ServerOptions opt;
     opt.loader = loader;
+    opt.source_factories = source_factories;
     opt.lcm_url_override = lcm_url;
     Server server(config, std::move(opt));
     spdlog::get("poseserver")->set_level(spdlog::level::from_str(server.config().log_level));

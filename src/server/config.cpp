@@ -135,32 +135,6 @@ std::int64_t ms_to_us(double ms) {
 
 }  // namespace
 
-std::string SensorConfig::get(const std::string& name, const std::string& fallback) const {
-  const auto it = params.find(name);
-  return it == params.end() ? fallback : it->second;
-}
-
-double SensorConfig::get_double(const std::string& name, double fallback, double lo, double hi) const {
-  const auto it = params.find(name);
-  if (it == params.end()) return fallback;
-  char* end = nullptr;
-  const double v = std::strtod(it->second.c_str(), &end);
-  if (it->second.empty() || end == nullptr || *end != '\0' || !std::isfinite(v))
-    fail(config_path, key + "." + name, "'" + it->second + "' is not a number");
-  if (v < lo || v > hi) {
-    std::ostringstream os;
-    os << "value " << v << " out of range, expected " << lo << " .. " << hi;
-    fail(config_path, key + "." + name, os.str());
-  }
-  return v;
-}
-
-int SensorConfig::get_int(const std::string& name, int fallback, int lo, int hi) const {
-  const double v = get_double(name, fallback, lo, hi);
-  if (v != std::floor(v)) fail(config_path, key + "." + name, "expected an integer, found " + get(name));
-  return static_cast<int>(v);
-}
-
 int ServerConfig::site_index(const std::string& name) const {
   for (std::size_t i = 0; i < sites.size(); ++i)
     if (sites[i] == name) return static_cast<int>(i);
@@ -218,9 +192,9 @@ ServerConfig parse_server_config(const std::string& yaml, const std::string& pat
   for (const auto& s : sensors) {
     const std::string key = "sensors[" + std::to_string(i) + "]";
     if (!s.isMap()) fail(path, key, "found " + node_kind(s) + ", expected a map with 'type' and 'site'");
-    SensorConfig sc;
-    sc.key = key;
-    sc.config_path = path;
+    sensors::SourceSpec sc;
+    sc.origin = path + ": " + key;
+    sc.site_count = c.sites.size();
     sc.type = r.string(s, "type", key + ".type", "", true);
     if (!s["site"].isNone() && !s["sites"].isNone())
       fail(path, key, "give either 'site' or 'sites', not both");
@@ -240,6 +214,7 @@ ServerConfig parse_server_config(const std::string& yaml, const std::string& pat
              "site '" + sc.sites[k] + "' is already served by sensors[" +
                  std::to_string(served[static_cast<std::size_t>(idx)]) + "]");
       served[static_cast<std::size_t>(idx)] = i;
+      sc.site_indices.push_back(idx);
     }
     for (const auto& name : s.keys()) {
       if (name == "type" || name == "site" || name == "sites") continue;

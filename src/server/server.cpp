@@ -26,9 +26,12 @@
 #include "server/calibration.hpp"
 #include "server/cpu_latency.hpp"
 #include "server/frame_assembler.hpp"
-#include "server/sensor_factory.hpp"
 
 namespace imupose::server {
+
+using sensors::SensorSource;
+using sensors::SourceCounters;
+using sensors::SourceState;
 
 namespace {
 
@@ -212,9 +215,9 @@ struct Server::Impl {
     auto r = std::make_unique<Runtime>(std::move(cfg), std::move(est));
     for (const auto& s : r->cfg.sensors) {
       SourceSlot slot;
-      slot.source = make_sensor_source(s, r->cfg, *opt.clock);
+      slot.source = sensors::make_source(s, opt.source_factories, *opt.clock);
       slot.name = slot.source->name();
-      for (const auto& site : s.sites) slot.sites.push_back(r->cfg.site_index(site));
+      slot.sites = s.site_indices;
       r->slots.push_back(std::move(slot));
     }
     if (!r->cfg.calibration.file.empty() && ::access(r->cfg.calibration.file.c_str(), R_OK) == 0) {
@@ -643,13 +646,15 @@ void block_server_signals() {
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
 }
 
-ServerConfig check_server_config(const std::string& config_path, const EstimatorLoader& loader) {
+ServerConfig check_server_config(const std::string& config_path, const EstimatorLoader& loader,
+                                 const sensors::SourceFactories& factories) {
   ServerConfig cfg = load_server_config(config_path);
   if (!loader) throw InvalidArgument("check_server_config: no estimator loader");
   std::unique_ptr<FrameEstimator> est = loader(cfg.model_path);
   if (!est) throw FormatError(cfg.model_path + ": the model could not be loaded");
   check_model_against_config(est->info(), cfg);
-  for (const auto& s : cfg.sensors) (void)make_sensor_source(s, cfg, SystemClock::instance());
+  for (const auto& spec : cfg.sensors)
+    (void)sensors::make_source(spec, factories, sensors::SystemClock::instance());
   if (!cfg.calibration.file.empty() && ::access(cfg.calibration.file.c_str(), R_OK) == 0) {
     MountingCalibration cal(reference_matrix(cfg));
     cal.load(cfg.calibration.file, cfg.sites);

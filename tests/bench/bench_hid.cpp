@@ -88,10 +88,10 @@ void source_bench(benchmark::State& state, bool hub_device) {
   d.report_descriptor =
       hub_device ? hub_report_descriptor(4) : fake_hid::device_orientation_descriptor(2, -4);
   fake_hid::add_device(d);
-  hid::HidSourceConfig c;
+  sensors::hid::HidSourceConfig c;
   c.selector.vendor_id = 0x1209;
   c.sites = hub_device ? std::vector<int>{0, 1, 2, 3} : std::vector<int>{0};
-  hid::HidSource src(c);
+  sensors::hid::HidSource src(c);
   src.open();
   std::vector<std::uint8_t> report;
   if (hub_device) {

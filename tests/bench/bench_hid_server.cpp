@@ -23,7 +23,7 @@
 #include "fakes/fake_hidapi.hpp"
 #include "imupose/core/angles.hpp"
 #include "imupose/sensors/hub_report.hpp"
-#include "sensors/hid/hid_factory.hpp"
+#include "sensors/hid/hid_source_factory.hpp"
 #include "server/model_loader.hpp"
 #include "server/server.hpp"
 #include "support/test_model.hpp"
@@ -40,7 +40,6 @@ double percentile(std::vector<double>& v, double p) {
 
 // activities == 0: the shipped demo model.
 void run(benchmark::State& state, int activities) {
-  hid::register_hid_sensor_factory();
   fake_hid::reset();
   const std::string dir = "/tmp/imupose_bench_hid_server_" + std::to_string(getpid()) + "/";
   std::filesystem::create_directories(dir);
@@ -69,6 +68,7 @@ void run(benchmark::State& state, int activities) {
   o.lcm = lcm;
   o.logger = std::make_shared<spdlog::logger>("bench", std::make_shared<spdlog::sinks::null_sink_mt>());
   o.loader = [](const std::string& p) { return server::load_model_estimator(p); };
+  o.source_factories.merge(sensors::hid::hid_source_factories());
   auto srv = std::make_unique<server::Server>(dir + "server.yaml", o);
   srv->open_sources();
 

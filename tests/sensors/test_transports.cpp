@@ -20,6 +20,7 @@
 namespace {
 
 using namespace imupose;
+using namespace imupose::sensors;
 
 struct Pty {
   int master = -1;

@@ -2,10 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
+
 #include <string>
+#include <vector>
 
 #include "imupose/core/error.hpp"
-#include "server/sensor_factory.hpp"
 
 namespace {
 
@@ -57,6 +59,10 @@ TEST(ServerConfig, ParsesEverySection) {
   EXPECT_EQ(c.sensors[0].get("path"), "/dev/ttyUSB0");
   EXPECT_EQ(c.sensors[1].get("usb_serial"), "A1B2");
   EXPECT_EQ(c.sensors[1].get_int("baud", 0, 0, 1000000), 115200);
+  // What a factory needs besides the params: the sites' global indices and where messages point.
+  EXPECT_EQ(c.sensors[2].site_indices, std::vector<int>{2});
+  EXPECT_EQ(c.sensors[2].site_count, 4u);
+  EXPECT_EQ(c.sensors[2].origin, "/etc/imupose/test.yaml: sensors[2]");
   EXPECT_EQ(c.output.trigger, TriggerMode::kMaster);
   EXPECT_EQ(c.output.master_site, "left_shin");
   EXPECT_DOUBLE_EQ(c.output.rate_hz, 120.0);
@@ -125,50 +131,6 @@ TEST(ServerConfig, MissingFileNamesIt) {
   } catch (const FormatError& e) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/poseserver.yaml"), std::string::npos);
   }
-}
-
-TEST(SensorFactory, ValidatesParamsWithoutOpening) {
-  const ServerConfig c = parse_server_config(kGood, "/etc/imupose/test.yaml");
-  // /dev/ttyUSB0 does not exist here: constructing must not open it.
-  auto src = make_sensor_source(c.sensors[0], c, SystemClock::instance());
-  ASSERT_TRUE(src);
-  EXPECT_EQ(src->state(), SourceState::kClosed);
-  EXPECT_EQ(src->name(), "rvc:tty:/dev/ttyUSB0");
-
-  ServerConfig bad = c;
-  bad.sensors[0].params["bauds"] = "9600";
-  try {
-    (void)make_sensor_source(bad.sensors[0], bad, SystemClock::instance());
-    FAIL();
-  } catch (const FormatError& e) {
-    EXPECT_NE(std::string(e.what()).find("sensors[0].bauds: unknown key for type 'rvc_tty'"),
-              std::string::npos)
-        << e.what();
-  }
-  bad = c;
-  bad.sensors[0].params["baud"] = "12345";
-  EXPECT_THROW((void)make_sensor_source(bad.sensors[0], bad, SystemClock::instance()), FormatError);
-  bad = c;
-  bad.sensors[0].type = "carrier_pigeon";
-  try {
-    (void)make_sensor_source(bad.sensors[0], bad, SystemClock::instance());
-    FAIL();
-  } catch (const FormatError& e) {
-    EXPECT_NE(std::string(e.what()).find("sensors[0].type: unknown sensor type 'carrier_pigeon'"),
-              std::string::npos);
-  }
-  bad = c;
-  bad.sensors[1].params["port"] = "/dev/ttyUSB9";
-  EXPECT_THROW((void)make_sensor_source(bad.sensors[1], bad, SystemClock::instance()), FormatError);
-}
-
-TEST(SensorFactory, RegisteredTypeIsUsed) {
-  register_sensor_factory("test_null",
-                          [](const SensorConfig&, const std::vector<int>&, const ServerConfig&,
-                             const Clock&) -> std::unique_ptr<SensorSource> { return nullptr; });
-  const auto types = sensor_types();
-  EXPECT_NE(std::find(types.begin(), types.end(), "test_null"), types.end());
-  EXPECT_NE(std::find(types.begin(), types.end(), "rvc_tty"), types.end());
 }
 
 }  // namespace

@@ -16,6 +16,7 @@ namespace {
 
 using namespace imupose;
 using namespace imupose::server;
+using namespace imupose::sensors;
 
 SiteSample sample(int site, std::int64_t t, double pitch) {
   SiteSample s;

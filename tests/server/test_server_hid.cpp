@@ -21,7 +21,7 @@
 #include "imupose/core/angles.hpp"
 #include "imupose/sensors/hid_descriptor.hpp"
 #include "imupose/sensors/hub_report.hpp"
-#include "sensors/hid/hid_factory.hpp"
+#include "sensors/hid/hid_source_factory.hpp"
 #include "server/server.hpp"
 #include "support/hid_daemon_support.hpp"
 
@@ -29,6 +29,7 @@ namespace {
 
 using namespace imupose;
 using namespace imupose::server;
+using sensors::ManualClock;
 
 using test::test_motion;
 
@@ -62,7 +63,6 @@ std::vector<std::uint8_t> quaternion_report(const Eigen::Vector3d& ypr) {
 class HidServer : public ::testing::Test {
  protected:
   void SetUp() override {
-    hid::register_hid_sensor_factory();
     fake_hid::reset();
     dir_ = testing::TempDir() + "imupose_hid_server_" + std::to_string(getpid()) + "_" +
            ::testing::UnitTest::GetInstance()->current_test_info()->name() + "/";
@@ -102,6 +102,7 @@ class HidServer : public ::testing::Test {
     o.logger = logger_;
     o.handle_signals = false;
     o.lcm = lcm_;
+    o.source_factories.merge(sensors::hid::hid_source_factories());
     return o;
   }
   void pump(Server& s) {

@@ -27,6 +27,7 @@ namespace {
 
 using namespace imupose;
 using namespace imupose::server;
+using namespace imupose::sensors;
 
 struct Collector {
   std::vector<imupose::pose_t> poses;
@@ -270,16 +271,18 @@ TEST_F(ServerLcm, CalibrationRequestFlagsPosesAndAppliesOffsets) {
 }
 
 TEST_F(ServerLcm, CheckConfigValidatesModelDimensions) {
-  EXPECT_NO_THROW(check_server_config(dir_ + "server.yaml", test::load_fake_model));
+  EXPECT_NO_THROW(
+      check_server_config(dir_ + "server.yaml", test::load_fake_model, builtin_source_factories()));
   test::write_fake_model(dir_ + "model.fake", 3);
   try {
-    check_server_config(dir_ + "server.yaml", test::load_fake_model);
+    check_server_config(dir_ + "server.yaml", test::load_fake_model, builtin_source_factories());
     FAIL();
   } catch (const FormatError& e) {
     EXPECT_NE(std::string(e.what()).find("sites: 2 sites give 4 features"), std::string::npos) << e.what();
   }
   std::remove((dir_ + "model.fake").c_str());
-  EXPECT_THROW(check_server_config(dir_ + "server.yaml", test::load_fake_model), FormatError);
+  EXPECT_THROW(check_server_config(dir_ + "server.yaml", test::load_fake_model, builtin_source_factories()),
+               FormatError);
 }
 
 TEST_F(ServerLcm, RateTriggerOnManualClock) {

@@ -13,7 +13,7 @@
 extern "C" int imupose_fake_hid_report_descriptor(const char* path, unsigned char* buf, std::size_t size);
 #endif
 
-namespace imupose::hid {
+namespace imupose::sensors::hid {
 namespace {
 
 std::string utf8(const wchar_t* w) {
@@ -181,4 +181,4 @@ DescriptorReader default_descriptor_reader() {
 #endif
 }
 
-}  // namespace imupose::hid
+}  // namespace imupose::sensors::hid

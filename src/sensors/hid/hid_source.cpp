@@ -18,7 +18,7 @@
 #include "imupose/core/angles.hpp"
 #include "imupose/core/error.hpp"
 
-namespace imupose::hid {
+namespace imupose::sensors::hid {
 namespace {
 
 std::string utf8_error(hid_device* dev) {
@@ -454,4 +454,4 @@ HidSourceConfig hid_config_from_params(const std::map<std::string, std::string>&
   return c;
 }
 
-}  // namespace imupose::hid
+}  // namespace imupose::sensors::hid

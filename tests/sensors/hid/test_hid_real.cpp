@@ -9,7 +9,7 @@
 #include "sensors/hid/hid_devices.hpp"
 #include "sensors/hid/hid_source.hpp"
 
-namespace imupose::hid {
+namespace imupose::sensors::hid {
 namespace {
 
 using ::testing::HasSubstr;
@@ -51,4 +51,4 @@ TEST(HidReal, SysfsReaderRefusesNonHidrawAndMissingNodes) {
 }
 
 }  // namespace
-}  // namespace imupose::hid
+}  // namespace imupose::sensors::hid

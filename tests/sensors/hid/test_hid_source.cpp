@@ -19,7 +19,7 @@
 #include "sensors/hid/hid_devices.hpp"
 #include "sensors/hid/hid_source.hpp"
 
-namespace imupose::hid {
+namespace imupose::sensors::hid {
 namespace {
 
 using ::testing::HasSubstr;
@@ -522,4 +522,4 @@ TEST(HidConfig, ParsesKeysAndNamesBadOnes) {
 }
 
 }  // namespace
-}  // namespace imupose::hid
+}  // namespace imupose::sensors::hid

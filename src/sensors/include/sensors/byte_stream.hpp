@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <string>
 
-namespace imupose {
+namespace imupose::sensors {
 
 class ByteStream {
  public:
@@ -31,4 +31,4 @@ class ByteStream {
   virtual std::ptrdiff_t read_some(std::uint8_t* buf, std::size_t n) noexcept = 0;
 };
 
-}  // namespace imupose
+}  // namespace imupose::sensors

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <ctime>
 
-namespace imupose {
+namespace imupose::sensors {
 
 class Clock {
  public:
@@ -44,4 +44,4 @@ class ManualClock final : public Clock {
   std::int64_t t_;
 };
 
-}  // namespace imupose
+}  // namespace imupose::sensors

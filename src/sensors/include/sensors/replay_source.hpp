@@ -18,7 +18,7 @@
 #include "sensors/clock.hpp"
 #include "sensors/sensor_source.hpp"
 
-namespace imupose {
+namespace imupose::sensors {
 
 struct ReplayRecord {
   std::int64_t utime = 0;  ///< recorded time (us), non-decreasing
@@ -74,4 +74,4 @@ class ReplaySource final : public SensorSource {
   bool finished_ = false;
 };
 
-}  // namespace imupose
+}  // namespace imupose::sensors

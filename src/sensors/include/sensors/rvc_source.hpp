@@ -11,7 +11,7 @@
 #include "sensors/clock.hpp"
 #include "sensors/sensor_source.hpp"
 
-namespace imupose {
+namespace imupose::sensors {
 
 class RvcSource final : public SensorSource {
  public:
@@ -47,4 +47,4 @@ class RvcSource final : public SensorSource {
   std::array<std::uint8_t, 512> buf_{};
 };
 
-}  // namespace imupose
+}  // namespace imupose::sensors

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-namespace imupose {
+namespace imupose::sensors {
 
 /// Per-source counters (published in imupose.status_t).
 struct SourceCounters {
@@ -51,4 +51,4 @@ class SensorSource {
   [[nodiscard]] virtual SourceCounters counters() const noexcept = 0;
 };
 
-}  // namespace imupose
+}  // namespace imupose::sensors

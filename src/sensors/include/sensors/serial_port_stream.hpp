@@ -9,7 +9,7 @@
 
 struct sp_port;
 
-namespace imupose {
+namespace imupose::sensors {
 
 struct SerialPortInfo {
   std::string name;         ///< e.g. /dev/ttyUSB0
@@ -46,4 +46,4 @@ class SerialPortStream final : public ByteStream {
   int fd_ = -1;
 };
 
-}  // namespace imupose
+}  // namespace imupose::sensors

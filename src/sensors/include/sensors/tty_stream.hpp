@@ -5,7 +5,7 @@
 
 #include "sensors/byte_stream.hpp"
 
-namespace imupose {
+namespace imupose::sensors {
 
 class TtyStream final : public ByteStream {
  public:
@@ -32,4 +32,4 @@ class TtyStream final : public ByteStream {
 /// Puts an open terminal fd into raw 8N1 mode at `baud` (throws DeviceError naming `what` on failure).
 void configure_raw_tty(int fd, int baud, const std::string& what);
 
-}  // namespace imupose
+}  // namespace imupose::sensors

@@ -11,25 +11,9 @@
 #include <string>
 #include <vector>
 
+#include "sensors/source_spec.hpp"
+
 namespace imupose::server {
-
-/// One sensor input. `type` selects the factory (sensor_registry.hpp): "rvc_tty", "rvc_serial",
-/// "replay", "lcm_log", or a type another module registers (e.g. "hid"). `params` keeps the remaining
-/// scalar keys as text (nested maps flattened with '.'); the factory validates them.
-struct SensorConfig {
-  std::string type;
-  std::vector<std::string> sites;  ///< "site: x" or "sites: [a, b]" (hubs, replay logs)
-  std::map<std::string, std::string> params;
-  std::string key;  ///< "sensors[i]", for messages
-
-  /// A param, or `fallback` when absent.
-  [[nodiscard]] std::string get(const std::string& name, const std::string& fallback = "") const;
-  [[nodiscard]] bool has(const std::string& name) const { return params.count(name) != 0; }
-  /// Numeric params; throw FormatError naming "<key>.<name>" when not a number or out of [lo, hi].
-  [[nodiscard]] double get_double(const std::string& name, double fallback, double lo, double hi) const;
-  [[nodiscard]] int get_int(const std::string& name, int fallback, int lo, int hi) const;
-  std::string config_path;  ///< for messages
-};
 
 enum class TriggerMode { kRate, kMaster };
 
@@ -76,7 +60,8 @@ struct ServerConfig {
   std::string path;                ///< the config file itself
   std::string model_path;          ///< resolved
   std::vector<std::string> sites;  ///< body sites in model input order
-  std::vector<SensorConfig> sensors;
+  /// The sensor inputs, in config order; their factories come with ServerOptions (server.hpp).
+  std::vector<sensors::SourceSpec> sensors;
   OutputConfig output;
   LcmConfig lcm;
   TimeoutConfig timeouts;

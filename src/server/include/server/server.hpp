@@ -19,6 +19,8 @@
 #include <string>
 
 #include "sensors/clock.hpp"
+#include "sensors/source_factory.hpp"
+#include "server/builtin_source_factories.hpp"
 #include "server/config.hpp"
 #include "server/frame_estimator.hpp"
 
@@ -32,8 +34,10 @@ class LCM;
 namespace imupose::server {
 
 struct ServerOptions {
-  const Clock* clock = &SystemClock::instance();
-  EstimatorLoader loader;                  ///< required
+  const sensors::Clock* clock = &sensors::SystemClock::instance();
+  EstimatorLoader loader;  ///< required
+  /// The sensor input types the config may name; the executable adds the inputs it links (e.g. HID).
+  sensors::SourceFactories source_factories = builtin_source_factories();
   std::shared_ptr<spdlog::logger> logger;  ///< default: stderr (journald-friendly)
   bool handle_signals = true;              ///< create a signalfd for INT/TERM/HUP/USR1
   std::string lcm_url_override;            ///< non-empty: replaces lcm.url (tests: memq://)
@@ -57,8 +61,9 @@ struct ServerStats {
 void block_server_signals();
 
 /// What --check-config does: validates the config and the model (dimensions, sites) and constructs the
-/// sources without opening any device. Throws imupose::Error naming the key or file.
-ServerConfig check_server_config(const std::string& config_path, const EstimatorLoader& loader);
+/// sources with `factories` without opening any device. Throws imupose::Error naming the key or file.
+ServerConfig check_server_config(const std::string& config_path, const EstimatorLoader& loader,
+                                 const sensors::SourceFactories& factories);
 
 class Server {
  public:

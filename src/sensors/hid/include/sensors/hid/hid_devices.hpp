@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-namespace imupose::hid {
+namespace imupose::sensors::hid {
 
 /// One enumerated HID interface (hidapi's hid_device_info, strings converted to UTF-8).
 struct HidDeviceEntry {
@@ -63,4 +63,4 @@ std::vector<std::uint8_t> read_sysfs_report_descriptor(const std::string& path);
 /// descriptors for `imupose_hid_fake`.
 DescriptorReader default_descriptor_reader();
 
-}  // namespace imupose::hid
+}  // namespace imupose::sensors::hid

@@ -45,7 +45,7 @@
 
 struct hid_device_;
 
-namespace imupose::hid {
+namespace imupose::sensors::hid {
 
 enum class HidDeviceKind { kAuto, kSensor, kHub };
 
@@ -120,13 +120,13 @@ class HidSource final : public SensorSource {
   std::array<std::uint8_t, 4096> buf_{};
 };
 
-/// Parses a HID sensor entry of poseserver's config (keys flattened to text, as the server's
-/// SensorConfig::params holds them; `site_indices` are the entry's sites resolved to model site
-/// indices, -1 for a skipped hub channel). Throws FormatError "<key>.<name>: ..." on bad values.
+/// Parses a HID sensor entry of poseserver's config (keys flattened to text, as SourceSpec::params
+/// holds them; `site_indices` are the entry's sites resolved to model site indices, -1 for a skipped
+/// hub channel; `key` is SourceSpec::origin). Throws FormatError "<key>.<name>: ..." on bad values.
 /// Keys: kind (auto|sensor|hub), vid, pid, usage_page, usage (hex: 0x045e, or decimal as the YAML reader
 /// gives unquoted 0x numbers), serial, interface, path, report_interval_ms, power (on|off),
 /// quaternion_order (xyzw|wxyz), tilt_axes (xyz|windows), sensor_index, poll_timeout_ms.
 HidSourceConfig hid_config_from_params(const std::map<std::string, std::string>& params,
                                        std::vector<int> site_indices, const std::string& key);
 
-}  // namespace imupose::hid
+}  // namespace imupose::sensors::hid
