@@ -11,6 +11,10 @@
 // Sources that fail are closed, their frames degrade, and they are re-opened with exponential backoff
 // (reconnect_min .. reconnect_max); each transition is logged once. After start-up the per-frame path
 // allocates nothing of its own (buffers sized once; LCM encodes into a reserved buffer).
+//
+// Its parts: runtime.hpp (what a reload swaps), source_slot.hpp (a source and its reconnect backoff),
+// lcm_link.hpp (messages in and out), loop_wakeup.hpp (signals and requests), poll_set.hpp (one
+// round's descriptors), status_report.hpp; server.cpp is the loop that ties them.
 #pragma once
 
 #include <atomic>
@@ -89,10 +93,9 @@ class Server {
   [[nodiscard]] const ServerConfig& config() const noexcept;
   [[nodiscard]] bool calibrating() const noexcept;
 
-  struct Impl;
-
  private:
-  std::unique_ptr<Impl> impl_;
+  class Loop;
+  std::unique_ptr<Loop> loop_;
 };
 
 }  // namespace imupose::server
