@@ -1,4 +1,4 @@
-// HID input latency per report (issue: parse + frame ≤ 5 µs per HID report):
+// HID input latency per report (target: parse + frame ≤ 5 µs per HID report):
 //  - SensorReport*: locate-free hot path of a HID Sensor report (bit fields → unit exponent → ypr)
 //  - HubReport: CRC check + decode + 4 × quaternion → ypr
 //  - HidSource*: a whole HidSource::read_available() over the fake hidapi (includes the fake's mutex

@@ -116,7 +116,7 @@ double percentile(std::vector<double>& v, double p) {
   return v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))];
 }
 
-// period_us > 0: one frame per period (the *_400Hz variants: 4 sensors x 400 Hz as the issue states it),
+// period_us > 0: one frame per period (the *_400Hz variants: 4 sensors x 400 Hz, the target rate),
 // the loop idle in between like the daemon between packets; caches and the CPU cool down. 0: back to back.
 void run(benchmark::State& state, int activities, int m, bool variance_on, int cpu_latency_us = -1,
          int period_us = 0) {

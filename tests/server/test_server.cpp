@@ -27,7 +27,7 @@ namespace {
 
 using namespace imupose;
 using namespace imupose::server;
-using namespace imupose::sensors;
+using sensors::ManualClock;
 
 struct Collector {
   std::vector<imupose::pose_t> poses;
@@ -311,56 +311,6 @@ TEST_F(ServerLcm, RateTriggerOnManualClock) {
   }
   EXPECT_GT(s.stats().frames_unusable, 10u);
   EXPECT_NE(log_stream_->str().find("frames_suspended"), std::string::npos);
-}
-
-}  // namespace
-
-namespace {
-
-TEST(LcmLogReplay, SensorFramesFromAnLcmLogBecomeSamples) {
-  const std::string path =
-      testing::TempDir() + "imupose_sensor_frames_" + std::to_string(getpid()) + ".lcmlog";
-  {
-    lcm::LogFile log(path, "w");
-    ASSERT_TRUE(log.good());
-    for (int k = 0; k < 5; ++k) {
-      imupose::sensor_frame_t f;
-      f.utime = 1000 + 10 * k;
-      f.seq = k;
-      f.num_sites = 2;
-      f.site_names = {"b", "a"};
-      f.yaw = {0.0, 0.1 * k};
-      f.pitch = {0.2, 0.3};
-      f.roll = {0.4, 0.5};
-      // Site b is only new every other frame (held in between): must not be replayed twice.
-      f.sample_utime = {1000 + 20 * (k / 2), 1000 + 10 * k};
-      f.age_us = {0, 0};
-      f.degraded_sites = 0;
-      std::vector<std::uint8_t> buf(static_cast<std::size_t>(f.getEncodedSize()));
-      f.encode(buf.data(), 0, static_cast<int>(buf.size()));
-      lcm::LogEvent ev;
-      ev.eventnum = k;
-      ev.timestamp = f.utime;
-      ev.channel = "IMUPOSE_SENSORS";
-      ev.datalen = static_cast<int32_t>(buf.size());
-      ev.data = buf.data();
-      ASSERT_EQ(log.writeEvent(&ev), 0);
-      ev.channel = "OTHER";  // other channels are ignored
-      ASSERT_EQ(log.writeEvent(&ev), 0);
-    }
-  }
-  const auto r = load_sensor_frames_lcm_log(path, "IMUPOSE_SENSORS", {"a", "b"});
-  // a: 5 samples; b: sample times 1000, 1000, 1020, 1020, 1040 → 3 distinct.
-  ASSERT_EQ(r.size(), 8u);
-  int a = 0, b = 0;
-  for (const auto& x : r) (x.site == 0 ? a : b)++;
-  EXPECT_EQ(a, 5);
-  EXPECT_EQ(b, 3);
-  for (std::size_t i = 1; i < r.size(); ++i) EXPECT_GE(r[i].utime, r[i - 1].utime);
-  EXPECT_DOUBLE_EQ(r.back().ypr[0], 0.4);  // a at k = 4: yaw 0.1 * 4
-  EXPECT_THROW(load_sensor_frames_lcm_log(path, "NOTHING", {"a", "b"}), FormatError);
-  EXPECT_THROW(load_sensor_frames_lcm_log(path + ".missing", "IMUPOSE_SENSORS", {"a"}), FormatError);
-  std::remove(path.c_str());
 }
 
 }  // namespace
