@@ -29,7 +29,7 @@ class LcmLink {
 
   /// `lcm`: a shared instance (in-process memq:// tests), or null for a new one on config.lcm.url.
   /// `pose_template`: the estimator's output buffers (their sizes fix the messages' array lengths);
-  /// `variance`: output.variance (off: pose_t.variance is empty, so nobody mistakes 0 for a variance).
+  /// with output.variance off pose_t.variance is empty, so nobody mistakes 0 for a variance.
   /// Throws DeviceError "<config>: lcm.url: ..." when the instance cannot be created.
   LcmLink(std::shared_ptr<lcm::LCM> lcm, const ServerConfig& config, const ModelInfo& model,
           const PoseOutput& pose_template);
