@@ -1,4 +1,4 @@
-// HID input latency per report (issue: parse + frame ≤ 5 µs per HID report):
+// HID input latency per report (target: parse + frame ≤ 5 µs per HID report):
 //  - SensorReport*: locate-free hot path of a HID Sensor report (bit fields → unit exponent → ypr)
 //  - HubReport: CRC check + decode + 4 × quaternion → ypr
 //  - HidSource*: a whole HidSource::read_available() over the fake hidapi (includes the fake's mutex
@@ -88,10 +88,10 @@ void source_bench(benchmark::State& state, bool hub_device) {
   d.report_descriptor =
       hub_device ? hub_report_descriptor(4) : fake_hid::device_orientation_descriptor(2, -4);
   fake_hid::add_device(d);
-  hid::HidSourceConfig c;
+  sensors::hid::HidSourceConfig c;
   c.selector.vendor_id = 0x1209;
   c.sites = hub_device ? std::vector<int>{0, 1, 2, 3} : std::vector<int>{0};
-  hid::HidSource src(c);
+  sensors::hid::HidSource src(c);
   src.open();
   std::vector<std::uint8_t> report;
   if (hub_device) {

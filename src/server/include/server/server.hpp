@@ -11,6 +11,10 @@
 // Sources that fail are closed, their frames degrade, and they are re-opened with exponential backoff
 // (reconnect_min .. reconnect_max); each transition is logged once. After start-up the per-frame path
 // allocates nothing of its own (buffers sized once; LCM encodes into a reserved buffer).
+//
+// Its parts: runtime.hpp (what a reload swaps), source_slot.hpp (a source and its reconnect backoff),
+// lcm_link.hpp (messages in and out), loop_wakeup.hpp (signals and requests), poll_set.hpp (one
+// round's descriptors), status_report.hpp; server.cpp is the loop that ties them.
 #pragma once
 
 #include <atomic>
@@ -19,6 +23,8 @@
 #include <string>
 
 #include "sensors/clock.hpp"
+#include "sensors/source_factory.hpp"
+#include "server/builtin_source_factories.hpp"
 #include "server/config.hpp"
 #include "server/frame_estimator.hpp"
 
@@ -32,8 +38,10 @@ class LCM;
 namespace imupose::server {
 
 struct ServerOptions {
-  const Clock* clock = &SystemClock::instance();
-  EstimatorLoader loader;                  ///< required
+  const sensors::Clock* clock = &sensors::SystemClock::instance();
+  EstimatorLoader loader;  ///< required
+  /// The sensor input types the config may name; the executable adds the inputs it links (e.g. HID).
+  sensors::SourceFactories source_factories = builtin_source_factories();
   std::shared_ptr<spdlog::logger> logger;  ///< default: stderr (journald-friendly)
   bool handle_signals = true;              ///< create a signalfd for INT/TERM/HUP/USR1
   std::string lcm_url_override;            ///< non-empty: replaces lcm.url (tests: memq://)
@@ -57,8 +65,9 @@ struct ServerStats {
 void block_server_signals();
 
 /// What --check-config does: validates the config and the model (dimensions, sites) and constructs the
-/// sources without opening any device. Throws imupose::Error naming the key or file.
-ServerConfig check_server_config(const std::string& config_path, const EstimatorLoader& loader);
+/// sources with `factories` without opening any device. Throws imupose::Error naming the key or file.
+ServerConfig check_server_config(const std::string& config_path, const EstimatorLoader& loader,
+                                 const sensors::SourceFactories& factories);
 
 class Server {
  public:
@@ -84,10 +93,9 @@ class Server {
   [[nodiscard]] const ServerConfig& config() const noexcept;
   [[nodiscard]] bool calibrating() const noexcept;
 
-  struct Impl;
-
  private:
-  std::unique_ptr<Impl> impl_;
+  class Loop;
+  std::unique_ptr<Loop> loop_;
 };
 
 }  // namespace imupose::server
