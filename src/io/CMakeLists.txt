@@ -4,7 +4,7 @@
 imupose_add_support_library(io
   SOURCES atomic_file.cpp body_model_yaml.cpp csv_table.cpp manifest.cpp noise_yaml.cpp sensor_log.cpp
           yaml_reader.cpp
-  PUBLIC OpenCVCore::OpenCVCore)
+  PRIVATE OpenCVCore::OpenCVCore)
 # Body model folders tried after $IMUPOSE_BODY_MODEL_DIR (io::default_body_model_dir()): the source
 # tree, the install rule of cmake/ImuposeInstall.cmake, and that path relative to an installed tool.
 file(RELATIVE_PATH imupose_body_from_bindir "${CMAKE_INSTALL_FULL_BINDIR}"

@@ -1,11 +1,12 @@
 #include "server/calibration.hpp"
 
-#include <opencv2/core.hpp>
-
 #include <cmath>
+#include <sstream>
 
 #include "imupose/core/error.hpp"
 #include "imupose/core/orientation.hpp"
+#include "io/atomic_file.hpp"
+#include "io/yaml_reader.hpp"
 
 namespace imupose::server {
 
@@ -96,54 +97,42 @@ void MountingCalibration::set_offsets(const std::vector<Eigen::Quaterniond>& off
   calibrated_ = true;
 }
 
+// The file is YAML that the one YAML reader reads back: the sites it was measured for and one offset
+// quaternion [w, x, y, z] per site, with 17 significant digits so that a reload gives the same bits.
 void MountingCalibration::save(const std::string& path, const std::vector<std::string>& sites) const {
-  cv::FileStorage fs;
+  std::ostringstream os;
+  os.precision(17);
+  os << "%YAML:1.0\n---\n# poseserver mounting calibration: per site the sensor-to-segment rotation\n";
+  os << "sites: [";
+  for (std::size_t i = 0; i < sites.size(); ++i) os << (i == 0 ? " \"" : ", \"") << sites[i] << '"';
+  os << " ]\noffsets:\n";
+  for (const auto& q : offsets_)
+    os << "  - [ " << q.w() << ", " << q.x() << ", " << q.y() << ", " << q.z() << " ]\n";
   try {
-    fs.open(path, cv::FileStorage::WRITE | cv::FileStorage::FORMAT_YAML);
-  } catch (const cv::Exception& e) {
-    throw DeviceError(path + ": cannot write the calibration file: " + e.msg);
+    io::write_file_atomic(path, os.str());
+  } catch (const Error& e) {
+    throw DeviceError(path + ": cannot write the calibration file: " + e.what());
   }
-  if (!fs.isOpened()) throw DeviceError(path + ": cannot write the calibration file");
-  fs << "sites"
-     << "[";
-  for (const auto& s : sites) fs << s;
-  fs << "]";
-  fs << "offsets"
-     << "[";
-  for (const auto& q : offsets_) {
-    fs << "[:" << q.w() << q.x() << q.y() << q.z() << "]";
-  }
-  fs << "]";
-  fs.release();
 }
 
 void MountingCalibration::load(const std::string& path, const std::vector<std::string>& sites) {
-  cv::FileStorage fs;
-  try {
-    fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
-  } catch (const cv::Exception& e) {
-    throw FormatError(path + ": not a valid calibration file: " + e.msg);
-  }
-  if (!fs.isOpened()) throw FormatError(path + ": cannot open the calibration file");
-  const cv::FileNode s = fs["sites"];
-  if (!s.isSeq()) throw FormatError(path + ": sites: missing, expected a sequence of site names");
-  std::vector<std::string> file_sites;
-  for (const auto& e : s) file_sites.push_back(static_cast<std::string>(e));
-  if (file_sites != sites)
-    throw FormatError(path + ": sites: the file's sites differ from the configured sites");
-  const cv::FileNode o = fs["offsets"];
-  if (!o.isSeq() || o.size() != sites.size())
-    throw FormatError(path + ": offsets: expected one [w, x, y, z] quaternion per site");
+  const io::YamlNode root = io::YamlDocument::open_file(path, path).root();
+  io::YamlReader r(path);
+  if (!root.is_map()) r.fail("(top level)", "expected a map with 'sites' and 'offsets'");
+  r.check_keys(root, "", {"sites", "offsets"});
+  const std::vector<std::string> file_sites =
+      r.strings(root["sites"], "sites", io::YamlReader::Need::kRequired).value_or(std::vector<std::string>{});
+  if (file_sites != sites) r.fail("sites", "the file's sites differ from the configured sites");
+  const io::YamlNode o = root["offsets"];
+  r.sequence(o, "offsets", io::YamlReader::Need::kRequired);
+  if (o.size() != sites.size()) r.fail("offsets", "expected one [w, x, y, z] quaternion per site");
   std::vector<Eigen::Quaterniond> q;
-  int i = 0;
-  for (const auto& e : o) {
-    if (!e.isSeq() || e.size() != 4)
-      throw FormatError(path + ": offsets[" + std::to_string(i) + "]: expected [w, x, y, z]");
-    q.emplace_back(static_cast<double>(e[0]), static_cast<double>(e[1]), static_cast<double>(e[2]),
-                   static_cast<double>(e[3]));
-    if (!q.back().coeffs().allFinite() || std::abs(q.back().norm() - 1.0) > 1e-6)
-      throw FormatError(path + ": offsets[" + std::to_string(i) + "]: not a unit quaternion");
-    ++i;
+  for (std::size_t i = 0; i < o.size(); ++i) {
+    const std::string key = "offsets[" + std::to_string(i) + "]";
+    const std::vector<double> c =
+        r.numbers(o[i], key, 4, io::YamlReader::Need::kRequired).value_or(std::vector<double>{});
+    q.emplace_back(c[0], c[1], c[2], c[3]);
+    if (std::abs(q.back().norm() - 1.0) > 1e-6) r.fail(key, "not a unit quaternion");
   }
   set_offsets(q);
 }

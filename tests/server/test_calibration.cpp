@@ -3,7 +3,9 @@
 #include "server/calibration.hpp"
 
 #include <gtest/gtest.h>
+
 #include <unistd.h>
+#include <fstream>
 
 #include <cstdio>
 #include <string>
@@ -65,8 +67,48 @@ TEST(MountingCalibration, RecoversAKnownMountingOffset) {
   MountingCalibration cal2(ref);
   cal2.load(path, {"a", "b"});
   ASSERT_TRUE(cal2.calibrated());
-  EXPECT_NEAR(cal2.offset(1).angularDistance(cal.offset(1)), 0.0, 1e-12);
+  for (int k = 0; k < 2; ++k)  // 17 significant digits: the same bits
+    EXPECT_EQ(cal2.offset(k).coeffs(), cal.offset(k).coeffs()) << "site " << k;
   EXPECT_THROW(cal2.load(path, {"a", "c"}), FormatError);
+  std::remove(path.c_str());
+}
+
+// What load() refuses, each with the file and the key in the message; and a file in the layout that
+// cv::FileStorage wrote (earlier versions of poseserver) still loads.
+TEST(MountingCalibration, LoadNamesTheBadKeyAndReadsFileStorageLayout) {
+  const Eigen::Matrix3Xd ref = Eigen::Matrix3Xd::Zero(3, 2);
+  const std::string path = testing::TempDir() + "imupose_cal_bad_" + std::to_string(getpid()) + ".yaml";
+  auto load_text = [&](const std::string& text) {
+    std::ofstream(path) << text;
+    MountingCalibration cal(ref);
+    cal.load(path, {"a", "b"});
+    return cal;
+  };
+  auto load_error = [&](const std::string& text) {
+    try {
+      load_text(text);
+    } catch (const FormatError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string head = "%YAML:1.0\n---\nsites: [ \"a\", \"b\" ]\n";
+  EXPECT_NE(
+      load_error(head + "offsets:\n  - [ 1, 0, 0 ]\n  - [ 1, 0, 0, 0 ]\n").find(path + ": offsets[0]: "),
+      std::string::npos);
+  EXPECT_NE(
+      load_error(head + "offsets:\n  - [ 2, 0, 0, 0 ]\n  - [ 1, 0, 0, 0 ]\n").find("not a unit quaternion"),
+      std::string::npos);
+  EXPECT_NE(load_error(head + "offsets:\n  - [ 1, 0, 0, 0 ]\n").find(path + ": offsets: "),
+            std::string::npos);
+  EXPECT_NE(load_error(head + "offsets: []\nextra: 1\n").find("extra: unknown key"), std::string::npos);
+  const MountingCalibration old = load_text(
+      "%YAML:1.0\n---\nsites:\n   - a\n   - b\noffsets:\n   - [ 7.0710678118654757e-01, "
+      "7.0710678118654746e-01, 0., 0. ]\n"
+      "   - [ 1., 0., 0., 0. ]\n");
+  ASSERT_TRUE(old.calibrated());
+  EXPECT_NEAR(old.offset(0).w(), std::sqrt(0.5), 1e-15);
+  EXPECT_EQ(old.offset(1).w(), 1.0);
   std::remove(path.c_str());
 }
 

@@ -52,8 +52,8 @@ class MountingCalibration {
   [[nodiscard]] const std::vector<int>& sample_counts() const noexcept { return counts_; }
   [[nodiscard]] const std::string& last_error() const noexcept { return error_; }
 
-  /// Persists / loads offsets (YAML via cv::FileStorage: sites, quaternions w x y z). load() throws
-  /// FormatError naming the file and key; the site list must match.
+  /// Persists (atomically) / loads offsets (YAML through io::YamlReader: sites, quaternions w x y z). load()
+  /// throws FormatError naming the file and key; the site list must match.
   void save(const std::string& path, const std::vector<std::string>& sites) const;
   void load(const std::string& path, const std::vector<std::string>& sites);
 
