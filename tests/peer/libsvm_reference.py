@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Reference vectors from libsvm for the SMO solver tests (tests/test_svm_model.cpp).
+"""Reference vectors from libsvm for the SMO solver tests (tests/imupose/learn/test_svm_training.cpp).
 
 Usage:  PY=$(scripts/peer-venv) && $PY tests/peer/libsvm_reference.py [--out tests/data/svm_reference]
 

@@ -1,4 +1,5 @@
-// Shared helpers for the SVM tests: deterministic synthetic clusters and a double-precision KKT check.
+// Shared helpers for the SVM tests: deterministic synthetic clusters, numbered class names, a small
+// trained one-vs-all model, and a double-precision KKT check.
 #pragma once
 
 #include <Eigen/Core>
@@ -7,6 +8,10 @@
 #include <cstdint>
 #include <limits>
 #include <random>
+#include <string>
+#include <vector>
+
+#include "imupose/learn/svm_training.hpp"
 
 namespace imupose::test {
 
@@ -33,6 +38,23 @@ inline Clusters make_clusters(int classes, int per_class, int d, double spread, 
       out.label(row) = c;
     }
   return out;
+}
+
+/// "<prefix>0", "<prefix>1", ...: n class names.
+inline std::vector<std::string> numbered_names(const std::string& prefix, int n) {
+  std::vector<std::string> v;
+  v.reserve(static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) v.push_back(prefix + std::to_string(k));
+  return v;
+}
+
+/// Four overlapping classes "class0".."class3" in 3 dimensions, C = 10, gamma = 0.5.
+inline SvmModel small_one_vs_all_model(OneVsAllReport* report = nullptr) {
+  const Clusters data = make_clusters(4, 40, 3, 1.2, 21);
+  OneVsAllOptions o;
+  o.c = 10;
+  o.gamma = 0.5;
+  return train_one_vs_all(data.x, data.label, numbered_names("class", 4), o, report);
 }
 
 inline Eigen::VectorXi one_vs_all(const Eigen::VectorXi& label, int positive) {

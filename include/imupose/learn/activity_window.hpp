@@ -16,8 +16,9 @@
 // mean of these vectors. Updates are O(1) in the window length (O(N) for probability vectors), and
 // allocation-free after construction.
 //
-// WindowSettings is what the model file stores (section "WNDW", models/README.md); it also selects the
-// frame-wise and HMM alternatives (hmm_filter.hpp) that the Estimator implements.
+// WindowSettings is what the model file stores (section kind 4, models/README.md; its codec is
+// model/detail/model_file_sections.hpp); it also selects the frame-wise and HMM alternatives
+// (hmm_filter.hpp) that the Estimator implements.
 #pragma once
 
 #include <Eigen/Core>
@@ -30,7 +31,6 @@
 #include <vector>
 
 #include "imupose/core/error.hpp"
-#include "imupose/model/detail/binary_io.hpp"
 
 namespace imupose {
 
@@ -97,58 +97,6 @@ struct WindowSettings {
   [[nodiscard]] std::size_t capacity() const noexcept {
     return seconds > 0 ? static_cast<std::size_t>(std::ceil(seconds * max_rate_hz)) + 1
                        : static_cast<std::size_t>(frames);
-  }
-
-  // ---- payload codec of the model file's window section (kind 4; layout in models/README.md) ----
-  //   u8 mode, u8 probability_weighted, u16 reserved (0), u32 frames, then f64 seconds, max_rate_hz,
-  //   hmm_stay, hmm_emission_floor, hmm_hard_confidence, prune_below: 56 bytes.
-  static constexpr std::size_t kPayloadSize = 56;
-
-  void encode(detail::ByteWriter& w) const {
-    validate();
-    w.u8(static_cast<std::uint8_t>(mode));
-    w.u8(probability_weighted ? 1 : 0);
-    w.u16(0);
-    w.u32(static_cast<std::uint32_t>(frames));
-    w.f64(seconds);
-    w.f64(max_rate_hz);
-    w.f64(hmm_stay);
-    w.f64(hmm_emission_floor);
-    w.f64(hmm_hard_confidence);
-    w.f64(prune_below);
-  }
-
-  /// Reads what encode() wrote; the payload must be exactly kPayloadSize bytes and pass validate().
-  static WindowSettings decode(detail::ByteReader& r) {
-    const std::size_t at = r.position();
-    if (r.remaining() != kPayloadSize)
-      r.fail_at(at, "window settings payload has " + std::to_string(r.remaining()) + " bytes, expected " +
-                        std::to_string(kPayloadSize));
-    WindowSettings s;
-    const std::uint8_t mode = r.u8();
-    if (mode > 2)
-      r.fail_at(at, "window mode " + std::to_string(mode) + " is not 0 (frame), 1 (histogram) or 2 (hmm)");
-    s.mode = static_cast<WindowMode>(mode);
-    const std::uint8_t pw = r.u8();
-    if (pw > 1) r.fail_at(at + 1, "probability flag " + std::to_string(pw) + " is not 0 or 1");
-    s.probability_weighted = pw == 1;
-    if (r.u16() != 0) r.fail_at(at + 2, "reserved field is not zero");
-    const std::uint32_t frames = r.u32();
-    if (frames < 1 || frames > 1000000)
-      r.fail_at(at + 4, "window frames " + std::to_string(frames) + " not in [1, 1000000]");
-    s.frames = static_cast<int>(frames);
-    s.seconds = r.finite_f64("window seconds");
-    s.max_rate_hz = r.finite_f64("window max rate");
-    s.hmm_stay = r.finite_f64("hmm stay");
-    s.hmm_emission_floor = r.finite_f64("hmm emission floor");
-    s.hmm_hard_confidence = r.finite_f64("hmm hard confidence");
-    s.prune_below = r.finite_f64("prune threshold");
-    try {
-      s.validate();
-    } catch (const InvalidArgument& e) {
-      r.fail_at(at + 8, e.what());
-    }
-    return s;
   }
 };
 

@@ -10,9 +10,10 @@
 // and nothing is allocated beyond a small constant factor of the file's size.
 //
 // Extension: sections of kinds this build does not know are rejected when their "required" flag is set
-// and kept verbatim (Model::unknown_sections) otherwise. The SVM classifier (kind 3, codec
-// SvmModel::encode/decode in svm_model.hpp) and the activity window (kind 4, WindowSettings::encode/
-// decode in activity_window.hpp) are optional members of Model, written with the required flag.
+// and kept verbatim (Model::unknown_sections) otherwise. The SVM classifier (kind 3) and the activity
+// window (kind 4) are optional members of Model, written with the required flag. The payload codec of
+// every section kind is in detail/model_file_sections.hpp; the model types themselves (learn/) know
+// nothing of the file.
 #pragma once
 
 #include <array>
@@ -110,12 +111,12 @@ inline std::vector<std::uint8_t> model_to_bytes(const Model& model) {
   }
   if (model.classifier) {
     detail::ByteWriter w;
-    model.classifier->encode(w);
+    detail::encode_svm(*model.classifier, w);
     payloads.push_back({static_cast<std::uint32_t>(SectionKind::kSvm), kSectionRequired, w.release()});
   }
   if (model.window) {
     detail::ByteWriter w;
-    model.window->encode(w);
+    detail::encode_window(*model.window, w);
     payloads.push_back({static_cast<std::uint32_t>(SectionKind::kWindow), kSectionRequired, w.release()});
   }
   for (const RawSection& s : model.unknown_sections) payloads.push_back({s.kind, s.flags, s.payload});
@@ -236,11 +237,11 @@ inline Model model_from_bytes(const std::uint8_t* data, std::size_t size,
       }
       case SectionKind::kSvm:
         if (model.classifier) r.fail_at(0, "second svm section");
-        model.classifier = SvmModel::decode(r);
+        model.classifier = detail::decode_svm(r);
         break;
       case SectionKind::kWindow:
         if (model.window) r.fail_at(0, "second window section");
-        model.window = WindowSettings::decode(r);
+        model.window = detail::decode_window(r);
         break;
       default:
         if ((e.flags & kSectionRequired) != 0U)

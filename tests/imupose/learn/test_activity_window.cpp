@@ -1,13 +1,12 @@
 // ActivityWindow (Eq. 7 histogram): exact weights, start-of-stream normalisation, lag after a switch,
-// time windows, probability-weighted accumulation, allocation-free updates, WindowSettings codec.
+// time windows, probability-weighted accumulation, allocation-free updates, WindowSettings validation
+// (its model-file codec is tested in model/test_model_file_sections.cpp).
 #include "support/alloc_counter.hpp"  // first: replaces operator new, enables Eigen's malloc check
 
 #include "imupose/learn/activity_window.hpp"
 
 #include <gtest/gtest.h>
 
-#include <cstring>
-#include <initializer_list>
 #include <random>
 
 namespace imupose {
@@ -168,66 +167,6 @@ TEST(WindowSettings, ParseAndValidate) {
   s = WindowSettings{};
   s.seconds = -1;
   EXPECT_THROW(s.validate(), InvalidArgument);
-}
-
-std::vector<std::uint8_t> encode(const WindowSettings& s) {
-  detail::ByteWriter w;
-  s.encode(w);
-  return w.release();
-}
-WindowSettings decode(const std::vector<std::uint8_t>& b) {
-  detail::ByteReader r(b.data(), b.size(), "window section", 40);
-  return WindowSettings::decode(r);
-}
-
-TEST(WindowSettingsCodec, RoundTripAndCorruption) {
-  WindowSettings s;
-  s.mode = WindowMode::kHmm;
-  s.frames = 9;
-  s.seconds = 0.25;
-  s.probability_weighted = true;
-  s.hmm_stay = 0.97;
-  const WindowSettings back = decode(encode(s));
-  EXPECT_EQ(back.mode, s.mode);
-  EXPECT_EQ(back.frames, 9);
-  EXPECT_EQ(back.seconds, 0.25);
-  EXPECT_TRUE(back.probability_weighted);
-  EXPECT_EQ(back.hmm_stay, 0.97);
-  EXPECT_EQ(back.prune_below, s.prune_below);
-  const auto good = encode(s);
-  for (std::size_t n = 0; n < good.size(); ++n)
-    EXPECT_THROW(
-        decode(std::vector<std::uint8_t>(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(n))),
-        FormatError);
-  auto expect = [](const std::vector<std::uint8_t>& b, const std::string& what) {
-    try {
-      decode(b);
-      ADD_FAILURE() << what;
-    } catch (const FormatError& e) {
-      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
-      EXPECT_NE(std::string(e.what()).find("window section at byte"), std::string::npos) << e.what();
-    }
-  };
-  // Copies of the good encoding with bytes replaced (layout: mode u8 @0, probability flag u8 @1,
-  // reserved u16 @2, frames u32 @4, seconds f64 @8, max rate @16, stay @24, floor, confidence, prune).
-  auto patched = [&good](std::size_t at, std::initializer_list<std::uint8_t> bytes) {
-    std::vector<std::uint8_t> b(good);
-    for (std::uint8_t v : bytes) b.at(at++) = v;
-    return b;
-  };
-  expect(patched(0, {3}), "window mode 3");
-  expect(patched(1, {7}), "probability flag 7");
-  expect(patched(2, {1}), "reserved field is not zero");
-  expect(patched(4, {0, 0, 0, 0}), "window frames 0");
-  expect(patched(8, {0x01, 0, 0, 0, 0, 0, 0xf8, 0x7f}), "window seconds is not finite");  // a NaN
-  std::vector<std::uint8_t> longer(good);
-  longer.push_back(1);
-  expect(longer, "payload has 57 bytes, expected 56");
-  // In range for the reader but invalid: stay = 1.5.
-  const double bad = 1.5;
-  std::uint8_t raw[8];
-  std::memcpy(raw, &bad, 8);
-  expect(patched(24, {raw[0], raw[1], raw[2], raw[3], raw[4], raw[5], raw[6], raw[7]}), "hmm_stay");
 }
 
 }  // namespace

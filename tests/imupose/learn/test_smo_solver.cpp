@@ -1,5 +1,5 @@
 // SMO solver: analytic cases, KKT conditions within epsilon, determinism, cache and shrinking
-// invariance, bad inputs, iteration limit. The libsvm comparison lives in test_svm_model.cpp.
+// invariance, bad inputs, iteration limit. The libsvm comparison lives in test_svm_training.cpp.
 #include "imupose/learn/smo_solver.hpp"
 
 #include <gtest/gtest.h>

@@ -17,10 +17,7 @@ using test::make_clusters;
 using ::testing::HasSubstr;
 
 std::vector<std::string> names(int n) {
-  std::vector<std::string> v;
-  v.reserve(static_cast<std::size_t>(n));
-  for (int k = 0; k < n; ++k) v.push_back("act" + std::to_string(k));
-  return v;
+  return test::numbered_names("act", n);
 }
 
 SvmTrainOptions small_grid() {

@@ -1,15 +1,24 @@
-// Payload codecs of the model-file sections (layout in models/README.md). Every decoder checks each
+// Payload codecs of the model-file sections (layout in models/README.md), one encode_X/decode_X pair per
+// section kind: metadata (1), GP (2), SVM classifier (3), activity window (4). Every decoder checks each
 // count against the bytes that remain BEFORE sizing a container, requires finite values, and requires the
 // payload to be consumed exactly; failures are FormatError naming the section and the absolute offset.
 #pragma once
 
 #include <Eigen/Core>
 
+#include <cstddef>
 #include <cstdint>
+#include <initializer_list>
+#include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "imupose/core/error.hpp"
+#include "imupose/core/standardizer.hpp"
+#include "imupose/learn/activity_window.hpp"
 #include "imupose/learn/gp_model.hpp"
+#include "imupose/learn/svm_model.hpp"
 #include "imupose/model/detail/binary_io.hpp"
 #include "imupose/model/model.hpp"
 
@@ -76,6 +85,59 @@ inline ModelMetadata decode_metadata(ByteReader& r) {
   return md;
 }
 
+// ---- pieces of the GP and SVM payloads ----
+
+/// The f64 values of `m` in row-major order, without a size prefix (the counts are in the section).
+inline void write_rows(const Eigen::MatrixXd& m, ByteWriter& w) {
+  for (Eigen::Index r = 0; r < m.rows(); ++r)
+    for (Eigen::Index c = 0; c < m.cols(); ++c) w.f64(m(r, c));
+}
+
+/// Reads what write_rows() wrote for a rows x cols matrix; every value must be finite.
+inline Eigen::MatrixXd read_rows(ByteReader& r, Eigen::Index rows, Eigen::Index cols, const char* what) {
+  Eigen::MatrixXd m(rows, cols);
+  for (Eigen::Index i = 0; i < rows; ++i)
+    for (Eigen::Index c = 0; c < cols; ++c) m(i, c) = r.finite_f64(what);
+  return m;
+}
+
+/// A standardizer's d means, then its d scales (its enabled flag sits with the section's other flags).
+inline void write_moments(const Standardizer& s, ByteWriter& w) {
+  for (Eigen::Index i = 0; i < s.mean.size(); ++i) w.f64(s.mean(i));
+  for (Eigen::Index i = 0; i < s.scale.size(); ++i) w.f64(s.scale(i));
+}
+
+/// Reads what write_moments() wrote for d features into `s`; scales must be > 0. `what` names the
+/// features in messages ("input": "input scale is not positive").
+inline void read_moments(ByteReader& r, Eigen::Index d, const std::string& what, Standardizer& s) {
+  const std::string mean_name = what + " mean";
+  const std::string scale_name = what + " scale";
+  s.mean.resize(d);
+  s.scale.resize(d);
+  for (Eigen::Index i = 0; i < d; ++i) s.mean(i) = r.finite_f64(mean_name.c_str());
+  for (Eigen::Index i = 0; i < d; ++i) {
+    const std::size_t at = r.position();
+    s.scale(i) = r.finite_f64(scale_name.c_str());
+    if (s.scale(i) <= 0) r.fail_at(at, scale_name + " is not positive");
+  }
+}
+
+/// The number of f64 a payload holds, summed term by term so nothing overflows (each term, a product of
+/// two u32, fits u64) and checked against the bytes that remain before anything is allocated. `counts`
+/// ("dimensions M=.. d=..") starts the message that names the offset `at` of the section's counts.
+inline std::uint64_t payload_doubles(ByteReader& r, std::size_t at,
+                                     std::initializer_list<std::uint64_t> terms, const std::string& counts) {
+  const std::uint64_t avail = r.remaining() / 8U;
+  std::uint64_t need = 0;
+  for (const std::uint64_t t : terms) {
+    if (t > avail || need > avail - t)
+      r.fail_at(at,
+                counts + " need more bytes than the section holds (" + std::to_string(r.remaining()) + ")");
+    need += t;
+  }
+  return need;
+}
+
 // ---- GP (section kind 2) ----
 
 inline void encode_gp(const GpModel& g, ByteWriter& w) {
@@ -94,13 +156,10 @@ inline void encode_gp(const GpModel& g, ByteWriter& w) {
   for (Eigen::Index i = 0; i < g.params.log_beta.size(); ++i) w.f64(g.params.log_beta(i));
   w.f64(g.params.log_gamma);
   w.f64(g.jitter);
-  for (Eigen::Index i = 0; i < d; ++i) w.f64(g.input_standardizer.mean(i));
-  for (Eigen::Index i = 0; i < d; ++i) w.f64(g.input_standardizer.scale(i));
+  write_moments(g.input_standardizer, w);
   for (Eigen::Index i = 0; i < dd; ++i) w.f64(g.y_mean(i));
-  for (Eigen::Index r = 0; r < m; ++r)
-    for (Eigen::Index c = 0; c < d; ++c) w.f64(g.x_train(r, c));
-  for (Eigen::Index r = 0; r < m; ++r)
-    for (Eigen::Index c = 0; c < dd; ++c) w.f64(g.weights(r, c));
+  write_rows(g.x_train, w);
+  write_rows(g.weights, w);
   for (Eigen::Index r = 0; r < m; ++r)
     for (Eigen::Index c = 0; c <= r; ++c) w.f64(g.chol_lower(r, c));
 }
@@ -128,22 +187,13 @@ inline GpModel decode_gp(ByteReader& r) {
     r.fail_at(at_dims, std::to_string(nb) + " length-scales for a " +
                            kernel_kind_name(static_cast<KernelKind>(kind)) +
                            " kernel with d = " + std::to_string(d));
-  // Exact payload size, computed term by term so nothing overflows (each product of two u32 fits u64)
-  // and compared with what remains before anything is allocated.
-  const std::uint64_t avail = r.remaining() / 8U;
-  const std::uint64_t terms[] = {nb + 3U, 2U * d, dd, m * d, m * dd, m * (m + 1U) / 2U};
-  std::uint64_t need = 0;
-  for (const std::uint64_t t : terms) {
-    if (t > avail || need > avail - t)
-      r.fail_at(at_dims, "dimensions M=" + std::to_string(m) + " d=" + std::to_string(d) +
-                             " D=" + std::to_string(dd) + " need more bytes than the section holds (" +
-                             std::to_string(r.remaining()) + ")");
-    need += t;
-  }
+  const std::string dims =
+      "dimensions M=" + std::to_string(m) + " d=" + std::to_string(d) + " D=" + std::to_string(dd);
+  const std::uint64_t need =
+      payload_doubles(r, at_dims, {nb + 3U, 2U * d, dd, m * d, m * dd, m * (m + 1U) / 2U}, dims);
   if (need * 8U != r.remaining())
-    r.fail_at(at_dims, "dimensions M=" + std::to_string(m) + " d=" + std::to_string(d) +
-                           " D=" + std::to_string(dd) + " need " + std::to_string(need * 8U) +
-                           " payload bytes, section has " + std::to_string(r.remaining()));
+    r.fail_at(at_dims, dims + " need " + std::to_string(need * 8U) + " payload bytes, section has " +
+                           std::to_string(r.remaining()));
   const auto mi = static_cast<Eigen::Index>(m);
   const auto di = static_cast<Eigen::Index>(d);
   const auto ddi = static_cast<Eigen::Index>(dd);
@@ -156,22 +206,11 @@ inline GpModel decode_gp(ByteReader& r) {
   g.jitter = r.finite_f64("jitter");
   if (g.jitter < 0) r.fail_at(at_jitter, "jitter is negative");
   g.input_standardizer.enabled = standardized == 1;
-  g.input_standardizer.mean.resize(di);
-  g.input_standardizer.scale.resize(di);
-  for (Eigen::Index i = 0; i < di; ++i) g.input_standardizer.mean(i) = r.finite_f64("input mean");
-  for (Eigen::Index i = 0; i < di; ++i) {
-    const std::size_t at = r.position();
-    g.input_standardizer.scale(i) = r.finite_f64("input scale");
-    if (g.input_standardizer.scale(i) <= 0) r.fail_at(at, "input scale is not positive");
-  }
+  read_moments(r, di, "input", g.input_standardizer);
   g.y_mean.resize(ddi);
   for (Eigen::Index i = 0; i < ddi; ++i) g.y_mean(i) = r.finite_f64("output mean");
-  g.x_train.resize(mi, di);
-  for (Eigen::Index i = 0; i < mi; ++i)
-    for (Eigen::Index c = 0; c < di; ++c) g.x_train(i, c) = r.finite_f64("training input X");
-  g.weights.resize(mi, ddi);
-  for (Eigen::Index i = 0; i < mi; ++i)
-    for (Eigen::Index c = 0; c < ddi; ++c) g.weights(i, c) = r.finite_f64("weights K^-1 (Y - ybar)");
+  g.x_train = read_rows(r, mi, di, "training input X");
+  g.weights = read_rows(r, mi, ddi, "weights K^-1 (Y - ybar)");
   g.chol_lower.setZero(mi, mi);
   for (Eigen::Index i = 0; i < mi; ++i) {
     for (Eigen::Index c = 0; c <= i; ++c) {
@@ -181,6 +220,150 @@ inline GpModel decode_gp(ByteReader& r) {
     }
   }
   return g;
+}
+
+// ---- SVM activity classifier (section kind 3) ----
+//   u32 N, u32 d, u32 S, u8 standardised, u8 probability, u16 reserved (0), f64 gamma, f64 C,
+//   N x str class names, d x f64 mean, d x f64 scale, S*d x f64 support vectors (row-major),
+//   S*N x f64 coefficients (row-major), N x f64 biases, [N x f64 Platt A, N x f64 Platt B].
+
+inline void encode_svm(const SvmModel& m, ByteWriter& w) {
+  m.validate();
+  const Eigen::Index n = m.num_classes();
+  const Eigen::Index d = m.dim();
+  const Eigen::Index s = m.num_support_vectors();
+  w.u32(static_cast<std::uint32_t>(n));
+  w.u32(static_cast<std::uint32_t>(d));
+  w.u32(static_cast<std::uint32_t>(s));
+  w.u8(m.standardizer.enabled ? 1 : 0);
+  w.u8(m.has_probability() ? 1 : 0);
+  w.u16(0);
+  w.f64(m.gamma);
+  w.f64(m.c);
+  for (const auto& name : m.class_names) w.str(name);
+  write_moments(m.standardizer, w);
+  write_rows(m.support_vectors, w);
+  write_rows(m.coefficients, w);
+  for (Eigen::Index k = 0; k < n; ++k) w.f64(m.bias(k));
+  if (m.has_probability()) {
+    for (Eigen::Index k = 0; k < n; ++k) w.f64(m.platt_a(k));
+    for (Eigen::Index k = 0; k < n; ++k) w.f64(m.platt_b(k));
+  }
+}
+
+/// Reads what encode_svm() wrote. The counts are checked against the exact remaining payload size before
+/// anything is allocated; NaN/Inf, gamma/C/scale <= 0, empty or duplicate class names, non-zero
+/// reserved bits and trailing bytes are FormatErrors naming the absolute byte offset.
+inline SvmModel decode_svm(ByteReader& r) {
+  const std::size_t at_counts = r.position();
+  const std::uint64_t n = r.u32();
+  const std::uint64_t d = r.u32();
+  const std::uint64_t s = r.u32();
+  if (n < 2 || n > 65536) r.fail_at(at_counts, "class count " + std::to_string(n) + " not in [2, 65536]");
+  if (d < 1 || d > 65536)
+    r.fail_at(at_counts + 4, "feature count " + std::to_string(d) + " not in [1, 65536]");
+  const std::size_t at_flags = r.position();
+  const std::uint8_t enabled = r.u8();
+  const std::uint8_t prob = r.u8();
+  if (enabled > 1) r.fail_at(at_flags, "standardisation flag " + std::to_string(enabled) + " is not 0 or 1");
+  if (prob > 1) r.fail_at(at_flags + 1, "probability flag " + std::to_string(prob) + " is not 0 or 1");
+  if (r.u16() != 0) r.fail_at(at_flags + 2, "reserved field is not zero");
+  // The doubles, then every class name takes >= 5 bytes (length + one character).
+  const std::string counts =
+      "counts N=" + std::to_string(n) + " d=" + std::to_string(d) + " S=" + std::to_string(s);
+  const std::uint64_t need =
+      payload_doubles(r, at_counts, {2U, 2U * d, s * d, s * n, n, prob == 1 ? 2U * n : 0U}, counts);
+  if (need * 8U + 5U * n > r.remaining())
+    r.fail_at(at_counts, counts + " need at least " + std::to_string(need * 8U + 5U * n) +
+                             " bytes, section holds " + std::to_string(r.remaining()));
+  SvmModel m;
+  const std::size_t at_gamma = r.position();
+  m.gamma = r.finite_f64("gamma");
+  if (m.gamma <= 0) r.fail_at(at_gamma, "gamma must be > 0");
+  m.c = r.finite_f64("C");
+  if (m.c <= 0) r.fail_at(at_gamma + 8, "C must be > 0");
+  std::set<std::string> seen;
+  m.class_names.reserve(static_cast<std::size_t>(n));
+  for (std::uint64_t k = 0; k < n; ++k) {
+    const std::size_t at = r.position();
+    std::string name = r.str(kMaxModelString);
+    if (name.empty() || !seen.insert(name).second)
+      r.fail_at(at, "class name '" + name + "' is empty or not unique");
+    m.class_names.push_back(std::move(name));
+  }
+  const std::uint64_t need_after_names = (need - 2U) * 8U;  // gamma and C are read
+  if (need_after_names != r.remaining())
+    r.fail_at(at_counts, counts + " need " + std::to_string(need_after_names) +
+                             " bytes after the class names, section has " + std::to_string(r.remaining()));
+  const auto ni = static_cast<Eigen::Index>(n);
+  const auto di = static_cast<Eigen::Index>(d);
+  const auto si = static_cast<Eigen::Index>(s);
+  m.standardizer.enabled = enabled == 1;
+  read_moments(r, di, "feature", m.standardizer);
+  m.support_vectors = read_rows(r, si, di, "support vector");
+  m.coefficients = read_rows(r, si, ni, "coefficient");
+  m.bias.resize(ni);
+  for (Eigen::Index k = 0; k < ni; ++k) m.bias(k) = r.finite_f64("bias");
+  if (prob == 1) {
+    m.platt_a.resize(ni);
+    m.platt_b.resize(ni);
+    for (Eigen::Index k = 0; k < ni; ++k) m.platt_a(k) = r.finite_f64("Platt A");
+    for (Eigen::Index k = 0; k < ni; ++k) m.platt_b(k) = r.finite_f64("Platt B");
+  }
+  return m;
+}
+
+// ---- activity-window settings (section kind 4) ----
+//   u8 mode, u8 probability_weighted, u16 reserved (0), u32 frames, then f64 seconds, max_rate_hz,
+//   hmm_stay, hmm_emission_floor, hmm_hard_confidence, prune_below: 56 bytes.
+inline constexpr std::size_t kWindowPayloadSize = 56;
+
+inline void encode_window(const WindowSettings& s, ByteWriter& w) {
+  s.validate();
+  w.u8(static_cast<std::uint8_t>(s.mode));
+  w.u8(s.probability_weighted ? 1 : 0);
+  w.u16(0);
+  w.u32(static_cast<std::uint32_t>(s.frames));
+  w.f64(s.seconds);
+  w.f64(s.max_rate_hz);
+  w.f64(s.hmm_stay);
+  w.f64(s.hmm_emission_floor);
+  w.f64(s.hmm_hard_confidence);
+  w.f64(s.prune_below);
+}
+
+/// Reads what encode_window() wrote; the payload must be exactly kWindowPayloadSize bytes and pass
+/// validate().
+inline WindowSettings decode_window(ByteReader& r) {
+  const std::size_t at = r.position();
+  if (r.remaining() != kWindowPayloadSize)
+    r.fail_at(at, "window settings payload has " + std::to_string(r.remaining()) + " bytes, expected " +
+                      std::to_string(kWindowPayloadSize));
+  WindowSettings s;
+  const std::uint8_t mode = r.u8();
+  if (mode > 2)
+    r.fail_at(at, "window mode " + std::to_string(mode) + " is not 0 (frame), 1 (histogram) or 2 (hmm)");
+  s.mode = static_cast<WindowMode>(mode);
+  const std::uint8_t pw = r.u8();
+  if (pw > 1) r.fail_at(at + 1, "probability flag " + std::to_string(pw) + " is not 0 or 1");
+  s.probability_weighted = pw == 1;
+  if (r.u16() != 0) r.fail_at(at + 2, "reserved field is not zero");
+  const std::uint32_t frames = r.u32();
+  if (frames < 1 || frames > 1000000)
+    r.fail_at(at + 4, "window frames " + std::to_string(frames) + " not in [1, 1000000]");
+  s.frames = static_cast<int>(frames);
+  s.seconds = r.finite_f64("window seconds");
+  s.max_rate_hz = r.finite_f64("window max rate");
+  s.hmm_stay = r.finite_f64("hmm stay");
+  s.hmm_emission_floor = r.finite_f64("hmm emission floor");
+  s.hmm_hard_confidence = r.finite_f64("hmm hard confidence");
+  s.prune_below = r.finite_f64("prune threshold");
+  try {
+    s.validate();
+  } catch (const InvalidArgument& e) {
+    r.fail_at(at + 8, e.what());
+  }
+  return s;
 }
 
 }  // namespace imupose::detail
