@@ -16,6 +16,7 @@
 #include <map>
 #include <string>
 
+#include "imupose/core/detail/random.hpp"
 #include "imupose/learn/gp_training.hpp"
 #include "imupose/model/model_file.hpp"
 
@@ -28,17 +29,11 @@ struct Data {
   Eigen::MatrixXd x, y;
 };
 
-// splitmix64-based uniform(-1, 1), identical on every platform.
+// splitmix64-based uniform [-1, 1), identical on every platform (core/detail/random.hpp).
 class Rng {
  public:
   explicit Rng(std::uint64_t seed) : s_(seed) {}
-  double uniform() {
-    std::uint64_t z = (s_ += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30U)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27U)) * 0x94D049BB133111EBULL;
-    z ^= z >> 31U;
-    return static_cast<double>(z >> 11U) * 0x1.0p-52 - 1.0;
-  }
+  double uniform() { return 2.0 * imupose::detail::uniform_below_one(imupose::detail::splitmix64(s_)) - 1.0; }
 
  private:
   std::uint64_t s_;

@@ -1,7 +1,7 @@
 # The header library's tests, one program per header (Eigen and the fakes' header-only descriptor
 # builder only: they build without the support libraries).
 set(imupose_header_tests
-  core/test_angles core/test_orientation core/test_standardizer
+  core/test_angles core/test_orientation core/test_random core/test_standardizer
   learn/test_activity_window learn/test_baselines learn/test_cg_minimizer learn/test_cpu_kernels learn/test_estimator
   learn/test_gp_likelihood learn/test_gp_training learn/test_hmm_filter
   learn/test_se_kernel learn/test_smo_solver learn/test_svm_cross_validation learn/test_svm_model

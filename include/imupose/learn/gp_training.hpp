@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "imupose/core/angles.hpp"
+#include "imupose/core/detail/random.hpp"
 #include "imupose/core/error.hpp"
 #include "imupose/core/standardizer.hpp"
 #include "imupose/learn/cg_minimizer.hpp"
@@ -103,26 +103,6 @@ inline void validate_training_data(const Eigen::Ref<const Eigen::MatrixXd>& x,
         throw InvalidArgument(who + ": Y(" + std::to_string(r) + ", " + std::to_string(c) +
                               ") is NaN or Inf");
 }
-
-/// Reproducible standard normal from a 64-bit LCG/xorshift (std::normal_distribution is not portable).
-class NormalStream {
- public:
-  explicit NormalStream(std::uint64_t seed) : state_(seed * 0x9E3779B97F4A7C15ULL + 1) {}
-  double next() {
-    const double u1 = (static_cast<double>(bits() >> 11U) + 0.5) * 0x1.0p-53;
-    const double u2 = (static_cast<double>(bits() >> 11U) + 0.5) * 0x1.0p-53;
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
-  }
-
- private:
-  std::uint64_t bits() {  // splitmix64
-    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30U)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27U)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31U);
-  }
-  std::uint64_t state_;
-};
 
 /// Data-driven start: β = median distance between (a deterministic subsample of) the standardised
 /// inputs (per input for ARD: median |Δ_k|), α² = mean target variance, γ = max(0.3·α, γ_min·1.5)
@@ -286,7 +266,7 @@ inline GpTrainResult train_gp(const std::string& activity, const Eigen::Ref<cons
   }
   rep.stop_reason = "not_optimized";
   if (opt.optimize) {
-    detail::NormalStream normal(opt.seed);
+    detail::SplitMix64Normals normal(opt.seed);  // reproducible on every platform
     CgOptions cg = opt.cg;
     cg.gradient_tolerance = std::max(
         cg.gradient_tolerance, opt.relative_gradient_tolerance * static_cast<double>(x.rows() * y.cols()));

@@ -1,7 +1,8 @@
 // Noise model of a consumer orientation sensor, applied to the virtual sensors' yaw/pitch/roll so that
 // training and evaluation see readings like a real BNO08x's (paper Section 3: the virtual sensor data
-// are corrupted with noise). Reproducible: a fixed seed gives the same noise on every platform (own
-// xoshiro256** generator and Box-Muller transform; std::normal_distribution is implementation-defined).
+// are corrupted with noise). Reproducible: a fixed seed gives the same noise on every platform
+// (xoshiro256** and Box-Muller, core/detail/random.hpp; std::normal_distribution is
+// implementation-defined).
 //
 // Per sample, in this order:
 //  1. bias: pitch and roll carry a slowly drifting bias b, a random walk with a long time constant tau
@@ -25,6 +26,7 @@
 //   dropout_rate 0.2 /s with mean 30 ms (about 0.6 % of samples held).
 #pragma once
 
+#include "imupose/core/detail/random.hpp"
 #include "imupose/core/error.hpp"
 #include "imupose/core/orientation.hpp"
 
@@ -112,60 +114,6 @@ struct NoiseParams {
   }
   return std::nullopt;
 }
-
-namespace detail {
-
-/// splitmix64: seeds the generator state and derives per-site seeds.
-[[nodiscard]] constexpr std::uint64_t splitmix64(std::uint64_t& x) noexcept {
-  std::uint64_t z = (x += 0x9E3779B97F4A7C15ULL);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
-
-/// xoshiro256** (Blackman & Vigna 2018) with a Box-Muller normal: portable, reproducible.
-class NoiseRng {
- public:
-  explicit NoiseRng(std::uint64_t seed) noexcept { reseed(seed); }
-  void reseed(std::uint64_t seed) noexcept {
-    for (auto& w : s_) w = splitmix64(seed);
-    has_spare_ = false;
-  }
-  std::uint64_t next() noexcept {
-    const std::uint64_t result = rotl(s_[1] * 5, 7) * 9;
-    const std::uint64_t t = s_[1] << 17;
-    s_[2] ^= s_[0];
-    s_[3] ^= s_[1];
-    s_[1] ^= s_[2];
-    s_[0] ^= s_[3];
-    s_[2] ^= t;
-    s_[3] = rotl(s_[3], 45);
-    return result;
-  }
-  /// Uniform in [0, 1).
-  double uniform() noexcept { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
-  /// Standard normal.
-  double normal() noexcept {
-    if (has_spare_) {
-      has_spare_ = false;
-      return spare_;
-    }
-    const double u1 = 1.0 - uniform();  // (0, 1]: log() finite
-    const double u2 = uniform();
-    const double r = std::sqrt(-2.0 * std::log(u1));
-    spare_ = r * std::sin(2.0 * kPi * u2);
-    has_spare_ = true;
-    return r * std::cos(2.0 * kPi * u2);
-  }
-
- private:
-  static constexpr std::uint64_t rotl(std::uint64_t x, int k) noexcept { return (x << k) | (x >> (64 - k)); }
-  std::uint64_t s_[4]{};
-  double spare_ = 0.0;
-  bool has_spare_ = false;
-};
-
-}  // namespace detail
 
 /// Seed for site `site` derived from a run's seed, so sites get independent noise streams.
 [[nodiscard]] constexpr std::uint64_t site_seed(std::uint64_t seed, int site) noexcept {
@@ -257,7 +205,7 @@ class SensorNoise {
   }
 
   NoiseParams params_;
-  detail::NoiseRng rng_;
+  detail::Xoshiro256Normals rng_;
   double bias_pitch_ = 0.0;
   double bias_roll_ = 0.0;
   double yaw_offset_ = 0.0;
