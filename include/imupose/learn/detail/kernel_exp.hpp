@@ -10,8 +10,9 @@
 //  2. In builds for baseline x86-64 (SSE2; the portable default) a runtime-dispatched AVX2 loop
 //     computes four lanes at a time with exactly the operations of Eigen's SSE2 pexp (Cephes' Padé
 //     form, no FMA) and the same split of head, packets and scalar tail, so both paths give bitwise the
-//     same numbers: a model's output does not depend on the CPU it runs on (tests/test_cpu_kernels.cpp).
-//     Builds that already target AVX2 (-DIMUPOSE_NATIVE=ON) use Eigen's own exp.
+//     same numbers: a model's output does not depend on the CPU it runs on
+//     (tests/imupose/learn/detail/test_kernel_exp.cpp). Builds that already target AVX2
+//     (-DIMUPOSE_NATIVE=ON) use Eigen's own exp.
 #pragma once
 
 #include <Eigen/Core>

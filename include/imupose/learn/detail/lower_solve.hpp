@@ -4,8 +4,9 @@
 // portable (SSE2) builds: column panels of 8, whose trailing update b[j+8:] -= L[j+8:, j:j+8]·b[j:j+8]
 // streams eight columns of L at once with four-lane FMAs. It rounds differently from Eigen's solve
 // (FMA, another summation order): the solutions agree to about 1e-15 relative, tested to ≤ 1e-12
-// (tests/test_cpu_kernels.cpp). Single-frame prediction (the Estimator: poseserver and posepredict's
-// streaming mode alike) comes through here; the batch predict_variance keeps Eigen's solve.
+// (tests/imupose/learn/detail/test_lower_solve.cpp). Single-frame prediction (the Estimator: poseserver
+// and posepredict's streaming mode alike) comes through here; the batch predict_variance keeps Eigen's
+// solve.
 //
 // PackedLowerFactor holds the same factor re-laid for that loop: per panel its 8×8 diagonal block, then
 // the rows below in groups of four, each group's 4×8 block as 32 consecutive doubles. The solve then

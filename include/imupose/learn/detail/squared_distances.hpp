@@ -4,7 +4,8 @@
 // portable path accumulates one feature column at a time over all rows (Eigen, SSE2): d passes over
 // `out`. In portable builds on AVX2 CPUs a dispatched loop keeps four rows' sums in a register across
 // all d features instead, so `out` is written once; it adds in the same order with the same operations
-// (no FMA), so both paths give bitwise the same distances (tests/test_cpu_kernels.cpp).
+// (no FMA), so both paths give bitwise the same distances
+// (tests/imupose/learn/detail/test_squared_distances.cpp).
 #pragma once
 
 #include <Eigen/Core>

@@ -1,0 +1,88 @@
+// detail::kernel_exp: within 2 ulps of std::exp, Eigen's own array exp bit for bit apart from the
+// subnormal flush, the flush itself, and the dispatched AVX2 path bitwise equal to the portable one.
+#include "imupose/learn/detail/kernel_exp.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "support/cpu_kernel_checks.hpp"
+
+namespace imupose::detail {
+namespace {
+
+using testing::bitwise_equal;
+using testing::ulps;
+
+TEST(KernelExp, WithinTwoUlpsOfStdExpAboveTheFlush) {
+  std::mt19937_64 rng(1);
+  std::uniform_real_distribution<double> u(-690.0, 709.0);
+  std::vector<double> x(4099);
+  for (double& v : x) v = u(rng);
+  std::vector<double> y = x;
+  kernel_exp(y.data(), static_cast<Eigen::Index>(y.size()));
+  double worst = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) worst = std::max(worst, ulps(y[i], std::exp(x[i])));
+  EXPECT_LE(worst, 2.0);
+  double one = 0.0;
+  kernel_exp(&one, 1);
+  EXPECT_EQ(one, 1.0);
+}
+
+TEST(KernelExp, FlushesBelowTheNormalRangeAndNeverReturnsASubnormal) {
+  std::vector<double> x;
+  for (double v = -760.0; v <= -680.0; v += 0.01) x.push_back(v);
+  x.push_back(-1e300);
+  std::vector<double> y = x;
+  kernel_exp(y.data(), static_cast<Eigen::Index>(y.size()));
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    ASSERT_NE(std::fpclassify(y[i]), FP_SUBNORMAL) << "x = " << x[i];
+    if (x[i] <= kKernelExpClampBelow) {
+      ASSERT_EQ(y[i], 0.0) << "x = " << x[i];
+    }
+    if (std::exp(x[i]) >= 2 * kKernelExpFlushBelow) {
+      ASSERT_GT(y[i], 0.0) << "x = " << x[i];
+    }
+    if (y[i] != 0.0) {
+      ASSERT_GE(y[i], kKernelExpFlushBelow);
+    }
+  }
+}
+
+// Apart from the flush the values are Eigen's own array exp, bit for bit (any ISA Eigen compiles for).
+TEST(KernelExp, EqualsEigensExpBitwiseAboveTheFlush) {
+  std::mt19937_64 rng(2);
+  std::uniform_real_distribution<double> u(-680.0, 700.0);
+  for (Eigen::Index n : {1, 2, 3, 5, 8, 13, 500, 2205}) {
+    Eigen::ArrayXd x = Eigen::ArrayXd::NullaryExpr(n, [&] { return u(rng); });
+    const Eigen::ArrayXd want = x.exp();
+    kernel_exp(x.data(), n);
+    for (Eigen::Index i = 0; i < n; ++i) ASSERT_TRUE(bitwise_equal(x(i), want(i))) << "n " << n << " i " << i;
+  }
+}
+
+TEST(KernelExp, Avx2PathEqualsPortablePathBitwise) {
+  SKIP_WITHOUT_AVX2();
+#ifdef IMUPOSE_AVX2_DISPATCH
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-760.0, 709.0);
+  for (int rep = 0; rep < 400; ++rep) {
+    const Eigen::Index n = static_cast<Eigen::Index>(rng() % 70);
+    const std::size_t offset = rng() % 2;  // 16-byte aligned or not: Eigen peels a scalar head then
+    std::vector<double> a(static_cast<std::size_t>(n) + 2);
+    for (double& v : a) v = rep % 2 == 0 ? u(rng) : -std::abs(u(rng)) / 30.0;
+    std::vector<double> b = a;
+    kernel_exp_generic(a.data() + offset, n);
+    kernel_exp_avx2(b.data() + offset, n);
+    for (std::size_t i = 0; i < a.size(); ++i)
+      ASSERT_TRUE(bitwise_equal(a[i], b[i])) << "n " << n << " i " << i;
+  }
+#endif
+}
+
+}  // namespace
+}  // namespace imupose::detail
