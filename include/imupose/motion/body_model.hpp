@@ -1,6 +1,6 @@
 // Body model: the 35 joint-angle degrees of freedom the estimator predicts (paper Fig. 2a: five
 // kinematic chains, joints of 1-3 dof), mapped onto a skeleton. A body model is DATA (models/body/
-// *.yaml, read by src/io/body_model_yaml.hpp); this header holds the types and the extraction.
+// *.yaml, read by the io library, io/body_model_yaml.hpp); this header holds the types and the extraction.
 //
 // Anatomical joint rotation. Raw BVH channels are not comparable joint angles: joint frames differ
 // between exporters (CMU cgspeed: world-aligned frames, zero pose = T-pose; Bandai Namco: Maya frames

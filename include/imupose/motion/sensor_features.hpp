@@ -8,7 +8,8 @@
 //    (orientation.hpp: gravity_in_sensor). It carries exactly the information of (pitch, roll) but is a
 //    smooth function of the orientation everywhere. A limb hanging along the sensor's x axis is at pitch
 //    +-90 deg, where roll is undefined and jumps by up to 180 deg for a tiny motion; the gravity vector
-//    does not. (Issue 4: 2-5 % of Bandai and 15-18 % of CMU forearm frames are near that singularity.)
+//    does not. (On the real recordings 2-5 % of Bandai and 15-18 % of CMU forearm frames are near that
+//    singularity: too many to ignore.)
 //
 // Roll wrap-around (pitch_roll only). Roll lives on a circle; a plain (-pi, pi] wrap puts a 2*pi jump
 // where the roll crosses +-180 deg. We do NOT unwrap over time: a time-unwrapped roll depends on where

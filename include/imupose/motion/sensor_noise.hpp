@@ -11,7 +11,8 @@
 //     (stationary s.d. bias_sd), whereas yaw of a magnetometer-free "game" rotation vector drifts
 //     without bound: yaw gets a pure random walk of yaw_walk rad/sqrt(s).
 //  2. white noise: independent N(0, white_sd^2) added to each of yaw, pitch and roll (so `white:1` is
-//     exactly "1 deg white noise on pitch and roll", the reference run's setting of issue 5).
+//     exactly "1 deg white noise on pitch and roll", the noise of the reference evaluation run,
+//     docs/results/white1/).
 //     A pitch pushed past +-90 deg is renormalised to the equivalent (yaw+pi, pi-pitch, roll+pi).
 //  3. quantisation: every angle rounded to a multiple of `quantum` (the BNO08x reports 0.01 deg).
 //  4. dropouts: a dropout starts with probability dropout_rate*dt per sample and lasts an exponential
@@ -98,7 +99,7 @@ struct NoiseParams {
 
 /// Parses the presets "none", "default" and "white:DEG" (DEG in degrees, finite, >= 0). Returns nullopt
 /// for anything else that does not start with "white:" (the caller may treat it as a YAML file path,
-/// see src/io/noise_yaml.hpp); throws InvalidArgument for a malformed "white:" value.
+/// see the io library, io/noise_yaml.hpp); throws InvalidArgument for a malformed "white:" value.
 [[nodiscard]] inline std::optional<NoiseParams> parse_noise_preset(std::string_view spec) {
   if (spec == "none") return NoiseParams::none();
   if (spec == "default") return NoiseParams::defaults();

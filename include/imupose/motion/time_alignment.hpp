@@ -1,7 +1,7 @@
-// Aligning a recorded sensor log with a mocap take whose clock differs (issue 4, "Recorded sensor data
-// and time alignment"): the log is resampled onto the mocap frame grid and the time offset is the lag
-// that maximises the normalised cross-correlation between a sensor signal from the log and the same
-// signal computed from the mocap through a virtual sensor (virtual_sensor.hpp).
+// Aligning a recorded sensor log with a mocap take whose clock differs (the sensors log on their own
+// clock, not from the mocap's frame 0): the log is resampled onto the mocap frame grid and the time
+// offset is the lag that maximises the normalised cross-correlation between a sensor signal from the
+// log and the same signal computed from the mocap through a virtual sensor (virtual_sensor.hpp).
 //
 // Convention: mocap_time = log_time + offset. Times in seconds (a log's int64 microseconds / 1e6).
 // Use signals that are continuous functions of the orientation: pitch, or the gravity components of

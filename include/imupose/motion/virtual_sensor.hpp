@@ -28,7 +28,7 @@
 //
 // Site -> joint: by default the first joint of the skeleton whose name matches a per-site list of
 // common names (CMU cgspeed, Bandai Namco, Mixamo/Unreal/Unity style; see site_joint_candidates()).
-// A body-model or sensor-site file can override it (src/io/sensor_sites_yaml.hpp).
+// A caller can override it per site (SitePlacement below; the dataset builder takes them in its options).
 #pragma once
 
 #include "imupose/core/error.hpp"

@@ -1,4 +1,6 @@
-// Implementation of the BVH reader/writer declared in imupose/motion/bvh.hpp.
+// Implementation of the BVH reader/writer declared in imupose/motion/bvh.hpp, which includes this file
+// at its end; the include below makes this header compile on its own as well (#pragma once on both
+// stops the cycle).
 //
 // Speed: the file is parsed from one buffer with a hand-written tokenizer and std::from_chars (no
 // iostream per value, no locale), so a 600-frame, 96-channel CMU file (~360 kB) parses in about a
@@ -19,6 +21,7 @@
 
 #include "imupose/core/angles.hpp"
 #include "imupose/core/error.hpp"
+#include "imupose/motion/bvh.hpp"
 
 namespace imupose {
 namespace detail {
