@@ -1,7 +1,8 @@
 // Noise model of a consumer orientation sensor, applied to the virtual sensors' yaw/pitch/roll so that
 // training and evaluation see readings like a real BNO08x's (paper Section 3: the virtual sensor data
-// are corrupted with noise). Reproducible: a fixed seed gives the same noise on every platform (own
-// xoshiro256** generator and Box-Muller transform; std::normal_distribution is implementation-defined).
+// are corrupted with noise). Reproducible: a fixed seed gives the same noise on every platform
+// (xoshiro256** and Box-Muller, core/detail/random.hpp; std::normal_distribution is
+// implementation-defined).
 //
 // Per sample, in this order:
 //  1. bias: pitch and roll carry a slowly drifting bias b, a random walk with a long time constant tau
@@ -10,7 +11,8 @@
 //     (stationary s.d. bias_sd), whereas yaw of a magnetometer-free "game" rotation vector drifts
 //     without bound: yaw gets a pure random walk of yaw_walk rad/sqrt(s).
 //  2. white noise: independent N(0, white_sd^2) added to each of yaw, pitch and roll (so `white:1` is
-//     exactly "1 deg white noise on pitch and roll", the reference run's setting of issue 5).
+//     exactly "1 deg white noise on pitch and roll", the noise of the reference evaluation run,
+//     docs/results/white1/).
 //     A pitch pushed past +-90 deg is renormalised to the equivalent (yaw+pi, pi-pitch, roll+pi).
 //  3. quantisation: every angle rounded to a multiple of `quantum` (the BNO08x reports 0.01 deg).
 //  4. dropouts: a dropout starts with probability dropout_rate*dt per sample and lasts an exponential
@@ -25,6 +27,7 @@
 //   dropout_rate 0.2 /s with mean 30 ms (about 0.6 % of samples held).
 #pragma once
 
+#include "imupose/core/detail/random.hpp"
 #include "imupose/core/error.hpp"
 #include "imupose/core/orientation.hpp"
 
@@ -96,7 +99,7 @@ struct NoiseParams {
 
 /// Parses the presets "none", "default" and "white:DEG" (DEG in degrees, finite, >= 0). Returns nullopt
 /// for anything else that does not start with "white:" (the caller may treat it as a YAML file path,
-/// see src/io/noise_yaml.hpp); throws InvalidArgument for a malformed "white:" value.
+/// see the io library, io/noise_yaml.hpp); throws InvalidArgument for a malformed "white:" value.
 [[nodiscard]] inline std::optional<NoiseParams> parse_noise_preset(std::string_view spec) {
   if (spec == "none") return NoiseParams::none();
   if (spec == "default") return NoiseParams::defaults();
@@ -112,60 +115,6 @@ struct NoiseParams {
   }
   return std::nullopt;
 }
-
-namespace detail {
-
-/// splitmix64: seeds the generator state and derives per-site seeds.
-[[nodiscard]] constexpr std::uint64_t splitmix64(std::uint64_t& x) noexcept {
-  std::uint64_t z = (x += 0x9E3779B97F4A7C15ULL);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
-
-/// xoshiro256** (Blackman & Vigna 2018) with a Box-Muller normal: portable, reproducible.
-class NoiseRng {
- public:
-  explicit NoiseRng(std::uint64_t seed) noexcept { reseed(seed); }
-  void reseed(std::uint64_t seed) noexcept {
-    for (auto& w : s_) w = splitmix64(seed);
-    has_spare_ = false;
-  }
-  std::uint64_t next() noexcept {
-    const std::uint64_t result = rotl(s_[1] * 5, 7) * 9;
-    const std::uint64_t t = s_[1] << 17;
-    s_[2] ^= s_[0];
-    s_[3] ^= s_[1];
-    s_[1] ^= s_[2];
-    s_[0] ^= s_[3];
-    s_[2] ^= t;
-    s_[3] = rotl(s_[3], 45);
-    return result;
-  }
-  /// Uniform in [0, 1).
-  double uniform() noexcept { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
-  /// Standard normal.
-  double normal() noexcept {
-    if (has_spare_) {
-      has_spare_ = false;
-      return spare_;
-    }
-    const double u1 = 1.0 - uniform();  // (0, 1]: log() finite
-    const double u2 = uniform();
-    const double r = std::sqrt(-2.0 * std::log(u1));
-    spare_ = r * std::sin(2.0 * kPi * u2);
-    has_spare_ = true;
-    return r * std::cos(2.0 * kPi * u2);
-  }
-
- private:
-  static constexpr std::uint64_t rotl(std::uint64_t x, int k) noexcept { return (x << k) | (x >> (64 - k)); }
-  std::uint64_t s_[4]{};
-  double spare_ = 0.0;
-  bool has_spare_ = false;
-};
-
-}  // namespace detail
 
 /// Seed for site `site` derived from a run's seed, so sites get independent noise streams.
 [[nodiscard]] constexpr std::uint64_t site_seed(std::uint64_t seed, int site) noexcept {
@@ -257,7 +206,7 @@ class SensorNoise {
   }
 
   NoiseParams params_;
-  detail::NoiseRng rng_;
+  detail::Xoshiro256Normals rng_;
   double bias_pitch_ = 0.0;
   double bias_roll_ = 0.0;
   double yaw_offset_ = 0.0;
