@@ -89,12 +89,7 @@ class ServerLcm : public ::testing::Test {
   }
 
   ServerOptions options() {
-    ServerOptions o;
-    o.clock = &clock_;
-    o.loader = test::load_fake_model;
-    o.logger = logger_;
-    o.handle_signals = false;
-    o.lcm = lcm_;
+    ServerOptions o = test::fake_server_options(clock_, logger_, lcm_);
     return o;
   }
 

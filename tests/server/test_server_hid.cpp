@@ -96,12 +96,7 @@ class HidServer : public ::testing::Test {
                                         << sensors << "output: { trigger: master, master_site: pelvis }\n";
   }
   ServerOptions options() {
-    ServerOptions o;
-    o.clock = &clock_;
-    o.loader = test::load_fake_model;
-    o.logger = logger_;
-    o.handle_signals = false;
-    o.lcm = lcm_;
+    ServerOptions o = test::fake_server_options(clock_, logger_, lcm_);
     o.source_factories.merge(sensors::hid::hid_source_factories());
     return o;
   }

@@ -10,6 +10,7 @@
 
 #include "imupose/core/error.hpp"
 #include "server/frame_estimator.hpp"
+#include "server/server.hpp"
 
 namespace imupose::test {
 
@@ -61,6 +62,20 @@ inline std::unique_ptr<server::FrameEstimator> load_fake_model(const std::string
 
 inline void write_fake_model(const std::string& path, int sites, const std::string& rep = "pitch_roll") {
   std::ofstream(path) << "fake-model " << sites << " " << rep << "\n";
+}
+
+/// Options of an in-process test server: the fake estimator, an injected clock, logger and LCM
+/// instance, no signal handling (the test drives the loop).
+inline server::ServerOptions fake_server_options(const sensors::Clock& clock,
+                                                 std::shared_ptr<spdlog::logger> logger,
+                                                 std::shared_ptr<lcm::LCM> lcm) {
+  server::ServerOptions o;
+  o.clock = &clock;
+  o.loader = load_fake_model;
+  o.logger = std::move(logger);
+  o.handle_signals = false;
+  o.lcm = std::move(lcm);
+  return o;
 }
 
 }  // namespace imupose::test
