@@ -8,6 +8,7 @@
 #include <limits>
 #include <sstream>
 
+#include "io/atomic_file.hpp"
 #include "report/markdown.hpp"
 #include "report/svg_plot.hpp"
 
@@ -520,7 +521,7 @@ std::vector<std::string> write_study_report(const json& s, const std::string& ou
   auto put = [&](const std::string& name, const std::string& content) {
     if (content.empty()) return;
     const std::string p = (fs::path(out_dir) / name).string();
-    rp::write_file(p, content);
+    io::write_file_atomic(p, content);
     written.push_back(p);
   };
   put("report.json", s.dump(1) + "\n");

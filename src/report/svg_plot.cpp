@@ -1,11 +1,8 @@
 #include "report/svg_plot.hpp"
 
-#include "imupose/core/error.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <limits>
 #include <sstream>
 #include <utility>
@@ -421,14 +418,6 @@ std::string Axis::title() const {
   if (unit.empty()) return label;
   if (label.empty()) return "[" + unit + "]";
   return label + " [" + unit + "]";
-}
-
-void write_file(const std::string& path, const std::string& content) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) throw Error("cannot open '" + path + "' for writing");
-  out << content;
-  out.flush();
-  if (!out) throw Error("write to '" + path + "' failed");
 }
 
 // ---- line plots --------------------------------------------------------------------------------

@@ -1,4 +1,5 @@
 // Tests of the SVG plots, markdown tables and the XML check used by poseeval's reports.
+#include "io/atomic_file.hpp"
 #include "report/markdown.hpp"
 #include "report/svg_plot.hpp"
 #include "report/xml_check.hpp"
@@ -22,7 +23,7 @@ namespace {
 // Optional: IMUPOSE_REPORT_SAMPLES=<dir> writes the rendered plots there for a visual check.
 void maybe_save(const std::string& name, const std::string& svg) {
   if (const char* dir = std::getenv("IMUPOSE_REPORT_SAMPLES"))
-    ir::write_file(std::string(dir) + "/" + name, svg);
+    imupose::io::write_file_atomic(std::string(dir) + "/" + name, svg);
 }
 
 std::vector<std::pair<double, double>> polyline_points(const std::string& svg, int series) {

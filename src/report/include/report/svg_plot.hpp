@@ -167,7 +167,4 @@ struct BarPlot {
 Frame layout_bar_plot(const BarPlot& plot, Size size);
 std::string render_bar_plot(const BarPlot& plot, Size size = {760, 420});
 
-/// Writes `svg` to `path` (throws imupose::Error when the file cannot be written).
-void write_file(const std::string& path, const std::string& content);
-
 }  // namespace imupose::report
