@@ -1,4 +1,4 @@
-// poseeval: the experiments of the paper's Section 3 on the motion-capture data (see src/eval/study.hpp),
+// poseeval: the experiments of the paper's Section 3 on the motion-capture data (see eval/study.hpp),
 // writing report.md, report.json and SVG plots. Thin: parse the command line, load, run, write.
 #include <CLI/CLI.hpp>
 
@@ -100,7 +100,7 @@ int main(int argc, char** argv) {
   if (!render.empty()) {
     try {
       std::ifstream in(render);
-      const nlohmann::json result = nlohmann::json::parse(in);
+      const auto result = nlohmann::json::parse(in).get<imupose::eval::StudyResult>();
       for (const auto& f : imupose::eval::write_study_report(result, out_dir)) log("wrote " + f);
       return 0;
     } catch (const nlohmann::json::exception& e) {
@@ -152,23 +152,17 @@ int main(int argc, char** argv) {
     in.walking = have_walking ? &walking : nullptr;
     in.layouts = {site_names(4), site_names(3), site_names(2)};
     in.layout_names = {"4", "3", "2"};
-    nlohmann::json result = imupose::eval::run_study(in, so);
+    imupose::eval::StudyResult result = imupose::eval::run_study(in, so);
     std::string cmd;
     for (int i = 0; i < argc; ++i) cmd += (i ? " " : "") + std::string(argv[i]);
-    result["run"] = {{"noise", noise},
-                     {"seed", seed},
-                     {"features", features},
-                     {"rate", rate},
-                     {"walking_rate", walk_rate},
-                     {"command", cmd},
-                     {"data_root", data_root}};
-    result["timing"]["wall_seconds_including_loading"] =
+    result.run = imupose::eval::RunInfo{noise, seed, features, rate, walk_rate, cmd, data_root};
+    result.timing.wall_seconds_including_loading =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     // CPU time of the process (all threads): on a shared machine the wall time depends on the load.
     rusage ru{};
     getrusage(RUSAGE_SELF, &ru);
-    result["timing"]["cpu_seconds"] = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
-                                      1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+    result.timing.cpu_seconds = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+                                1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
     const auto files = imupose::eval::write_study_report(result, out_dir);
     for (const auto& f : files) log("wrote " + f);
     return 0;

@@ -128,38 +128,50 @@ TEST(Study, SyntheticEndToEnd) {
   o.svm_frames_per_activity = 60;
   o.training_sizes = {20, 60};
   o.chronological_train_takes = 3;
-  const nlohmann::json r = ev::run_study(in, o);
+  const ev::StudyResult r = ev::run_study(in, o);
   // Known activity: finite, and the GP beats the mean pose on this smooth problem.
-  const double gp = r.at("/known_activity/overall/gp/mean"_json_pointer).get<double>();
-  const double mp = r.at("/known_activity/overall/mean_pose/mean"_json_pointer).get<double>();
-  EXPECT_TRUE(std::isfinite(gp));
-  EXPECT_LT(gp, 0.5 * mp);
-  EXPECT_EQ(r.at("/known_activity/overall/gp/frames"_json_pointer).get<int>(),
-            2 * (40 + 45 + 50 + 55) * 3);  // every take tested once
+  ASSERT_TRUE(r.known_activity && r.classification && r.combined && r.sensors && r.training_size &&
+              r.chronological);
+  const ev::CellSummary& overall = r.known_activity->overall;
+  ASSERT_TRUE(overall.gp && overall.mean_pose);
+  EXPECT_TRUE(std::isfinite(overall.gp->mean));
+  EXPECT_LT(overall.gp->mean, 0.5 * overall.mean_pose->mean);
+  EXPECT_EQ(overall.gp->frames, 2u * (40 + 45 + 50 + 55) * 3);  // every take tested once
   // Confusion rows sum to 1 and the classes separate.
-  for (const auto& row : r.at("/classification/frame_svm/row_normalised"_json_pointer)) {
+  for (const auto& row : r.classification->frame_svm.row_normalised) {
     double s = 0;
-    for (const auto& v : row) s += v.get<double>();
+    for (double v : row) s += v;
     EXPECT_NEAR(s, 1.0, 1e-9);
   }
-  EXPECT_GT(r.at("/classification/frame_svm/accuracy"_json_pointer).get<double>(), 0.8);
-  EXPECT_TRUE(r.at("/combined/overall/error/window/mean"_json_pointer).is_number());
+  EXPECT_GT(r.classification->frame_svm.accuracy, 0.8);
+  EXPECT_TRUE(std::isfinite(r.combined->overall.error.window.mean));
+  // The combined sequences ran through the Estimator: every held-out frame was classified and blended.
+  EXPECT_EQ(r.combined->overall.error.window.frames, overall.gp->frames);
+  EXPECT_EQ(r.combined->overall.error.hmm.frames, overall.gp->frames);
   // Without a walking dataset both walking experiments use the benchmark's walk: 2 actors × 2 layouts /
   // sizes.
-  EXPECT_EQ(r.at("sensors").size(), 4u);
-  EXPECT_EQ(r.at("training_size").size(), 4u);
-  EXPECT_TRUE(r.at("/chronological/overall/gp/mean"_json_pointer).is_number());
+  EXPECT_EQ(r.sensors->size(), 4u);
+  EXPECT_EQ(r.training_size->size(), 4u);
+  ASSERT_TRUE(r.chronological->overall.gp);
+  EXPECT_TRUE(std::isfinite(r.chronological->overall.gp->mean));
   // The chronological split's decomposition: ARD and leave-one-out within the first takes are numbers.
-  EXPECT_TRUE(r.at("/chronological/mean_of_cells/gp_ard/mean"_json_pointer).is_number());
-  EXPECT_TRUE(r.at("/chronological/mean_of_cells/gp_loo_first_takes/mean"_json_pointer).is_number());
+  EXPECT_TRUE(std::isfinite(r.chronological->gp_ard_mean_of_cells.mean));
+  EXPECT_TRUE(std::isfinite(r.chronological->gp_loo_first_takes_mean_of_cells.mean));
   // Sensors: one per-take row per held-out take (4 walk takes of 40..55 frames), frames adding up.
-  for (const auto& row : r.at("sensors")) {
-    ASSERT_EQ(row.at("per_take").size(), 4u);
-    int frames = 0;
-    for (const auto& t : row.at("per_take")) frames += t.at("frames").get<int>();
-    EXPECT_EQ(frames, 40 + 45 + 50 + 55);
-    EXPECT_EQ(row.at("/gp/frames"_json_pointer).get<int>(), frames);
+  for (const auto& row : *r.sensors) {
+    ASSERT_EQ(row.per_take.size(), 4u);
+    std::size_t frames = 0;
+    for (const auto& t : row.per_take) frames += t.frames;
+    EXPECT_EQ(frames, 40u + 45 + 50 + 55);
+    ASSERT_TRUE(row.errors.gp);
+    EXPECT_EQ(row.errors.gp->frames, frames);
   }
+
+  // report.json is the typed result's JSON form: reading it back renders the same report.
+  const nlohmann::json j = r;
+  const auto back = j.get<ev::StudyResult>();
+  EXPECT_EQ(nlohmann::json(back), j);
+  EXPECT_EQ(ev::study_markdown(back), ev::study_markdown(r));
 
   const auto dir = std::filesystem::temp_directory_path() / ("imupose_study_" + std::to_string(::getpid()));
   const auto files = ev::write_study_report(r, dir.string());
@@ -193,12 +205,16 @@ TEST(Study, SectionsRunOnlyWhatIsAsked) {
   o.max_train_frames = 60;
   o.chronological_train_takes = 2;
   o.sections = {"sensors", "chronological"};
-  const nlohmann::json r = ev::run_study(in, o);
-  EXPECT_FALSE(r.contains("known_activity"));
-  EXPECT_FALSE(r.contains("training_size"));
-  EXPECT_EQ(r.at("sensors").size(), 4u);
-  EXPECT_TRUE(r.at("/chronological/overall/gp/mean"_json_pointer).is_number());
-  EXPECT_EQ(r.at("/options/sections"_json_pointer), nlohmann::json({"sensors", "chronological"}));
+  const ev::StudyResult r = ev::run_study(in, o);
+  EXPECT_FALSE(r.known_activity || r.classification || r.combined);
+  EXPECT_FALSE(r.training_size);
+  ASSERT_TRUE(r.sensors && r.chronological && r.chronological->overall.gp);
+  EXPECT_EQ(r.sensors->size(), 4u);
+  EXPECT_TRUE(std::isfinite(r.chronological->overall.gp->mean));
+  EXPECT_EQ(r.options.sections, (std::vector<std::string>{"sensors", "chronological"}));
+  const nlohmann::json j = r;
+  EXPECT_FALSE(j.contains("known_activity"));
+  EXPECT_FALSE(j.contains("training_size"));
   const std::string md = ev::study_markdown(r);
   EXPECT_EQ(md.find("## 3.2 Known activity"), std::string::npos);
   EXPECT_NE(md.find("## 3.5 Number of sensors"), std::string::npos);

@@ -26,10 +26,6 @@ std::vector<std::string> sites(int n) {
   for (auto s : imupose::sensor_layout(n)) out.emplace_back(imupose::site_name(s));
   return out;
 }
-double num(const nlohmann::json& j, const char* ptr) {
-  const auto& v = j.at(nlohmann::json::json_pointer(ptr));
-  return v.is_number() ? v.get<double>() : std::nan("");
-}
 }  // namespace
 
 TEST(StudyData, QuickStudyOnRealRecordings) {
@@ -57,36 +53,41 @@ TEST(StudyData, QuickStudyOnRealRecordings) {
   in.layout_names = {"4", "3", "2"};
   ev::StudyOptions o;
   o.quick = true;
-  const nlohmann::json r = ev::run_study(in, o);
+  const ev::StudyResult r = ev::run_study(in, o);
+  ASSERT_TRUE(r.known_activity && r.classification && r.combined && r.sensors && r.training_size &&
+              r.chronological);
 
   // Loose bounds: the reference implementation reached ~1.7° (GP) and ~5.4° (mean pose) here.
-  const double gp = num(r, "/known_activity/overall/gp/mean");
-  const double mp = num(r, "/known_activity/overall/mean_pose/mean");
+  const ev::CellSummary& overall = r.known_activity->overall;
+  ASSERT_TRUE(overall.gp && overall.mean_pose && overall.nn && overall.ridge);
+  const double gp = overall.gp->mean;
+  const double mp = overall.mean_pose->mean;
   EXPECT_TRUE(std::isfinite(gp));
   EXPECT_LT(gp, 3.0);
   EXPECT_LT(gp, 0.6 * mp);
-  for (const char* m : {"nn", "ridge"}) {
-    const double b = r.at("known_activity").at("overall").at(m).at("mean").get<double>();
-    EXPECT_TRUE(std::isfinite(b)) << m;
-    EXPECT_LT(b, mp) << m;
+  for (const auto* b : {&*overall.nn, &*overall.ridge}) {
+    EXPECT_TRUE(std::isfinite(b->mean));
+    EXPECT_LT(b->mean, mp);
   }
-  EXPECT_GT(num(r, "/classification/frame_svm/accuracy"), 0.8);
-  for (const char* k : {"frame_svm", "window", "hmm"}) {
-    for (const auto& row : r.at("classification").at(k).at("row_normalised")) {
+  EXPECT_GT(r.classification->frame_svm.accuracy, 0.8);
+  for (const auto* c : {&r.classification->frame_svm, &r.classification->window, &r.classification->hmm}) {
+    for (const auto& row : c->row_normalised) {
       double s = 0;
-      for (const auto& v : row) s += v.get<double>();
-      EXPECT_NEAR(s, 1.0, 1e-9) << k;
+      for (double v : row) s += v;
+      EXPECT_NEAR(s, 1.0, 1e-9);
     }
   }
-  EXPECT_LT(num(r, "/combined/overall/error/window/mean"), 4.0);
-  EXPECT_LT(num(r, "/combined/overall/error/oracle/mean"), 3.0);
-  ASSERT_EQ(r.at("sensors").size(), 6u);  // CMU 07 and Bandai normal, 3 layouts each
-  for (const auto& s : r.at("sensors")) {
-    EXPECT_LT(s.at("gp").at("mean").get<double>(), 5.0);
-    EXPECT_LT(s.at("gp").at("mean").get<double>(), s.at("mean_pose").at("mean").get<double>());
+  EXPECT_LT(r.combined->overall.error.window.mean, 4.0);
+  EXPECT_LT(r.combined->overall.error.oracle.mean, 3.0);
+  ASSERT_EQ(r.sensors->size(), 6u);  // CMU 07 and Bandai normal, 3 layouts each
+  for (const auto& s : *r.sensors) {
+    ASSERT_TRUE(s.errors.gp && s.errors.mean_pose);
+    EXPECT_LT(s.errors.gp->mean, 5.0);
+    EXPECT_LT(s.errors.gp->mean, s.errors.mean_pose->mean);
   }
-  EXPECT_EQ(r.at("training_size").size(), 3u);
-  EXPECT_TRUE(std::isfinite(num(r, "/chronological/overall/gp/mean")));
+  EXPECT_EQ(r.training_size->size(), 3u);
+  ASSERT_TRUE(r.chronological->overall.gp);
+  EXPECT_TRUE(std::isfinite(r.chronological->overall.gp->mean));
 
   const auto dir = std::filesystem::temp_directory_path() / ("imupose_quick_" + std::to_string(::getpid()));
   const auto files = ev::write_study_report(r, dir.string());
