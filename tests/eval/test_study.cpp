@@ -2,10 +2,14 @@
 // the --quick study on the real recordings.
 #include "dataset/dataset.hpp"
 #include "eval/activity_weights.hpp"
+#include "eval/combined_sequence.hpp"
 #include "eval/metrics.hpp"
 #include "eval/study.hpp"
 #include "eval/study_report.hpp"
 #include "report/xml_check.hpp"
+
+#include "imupose/learn/gp_training.hpp"
+#include "imupose/learn/svm_cross_validation.hpp"
 
 #include <gtest/gtest.h>
 
@@ -14,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <set>
 #include <sstream>
 
 namespace ev = imupose::eval;
@@ -84,6 +89,57 @@ TEST(ActivityWeights, HistogramIsCausalAndNormalised) {
   EXPECT_GT(h(1, 0), h(0, 0));  // evidence accumulates
   EXPECT_GT(h(2, 0), 0.5);      // one contrary frame does not flip a sticky filter
   for (int r = 0; r < 3; ++r) EXPECT_NEAR(h.row(r).sum(), 1.0, 1e-12);
+}
+
+// The combined-sequence experiment runs the product's Estimator: its histogram weights are the Eq. 7
+// window of the frame classes (the batch driver window_weights), its poses the weighted GP means, and
+// the frame mode the frame class's GP alone.
+TEST(CombinedSequence, EstimatorRunIsTheEq7BlendOfTheFoldModel) {
+  const imupose::dataset::Dataset d = synthetic(5);
+  const auto acts = d.activities();
+  imupose::Model model;
+  Eigen::MatrixXd sx(0, 6), seq(0, 6);
+  Eigen::VectorXi labels(0);
+  for (std::size_t a = 0; a < acts.size(); ++a) {
+    const auto ids = d.takes_of("a", acts[a]);
+    const auto& train = d.takes[static_cast<std::size_t>(ids[0])];
+    model.activities.push_back(imupose::train_gp(acts[a], train.x, train.y).model);
+    sx.conservativeResize(sx.rows() + train.x.rows(), Eigen::NoChange);
+    sx.bottomRows(train.x.rows()) = train.x;
+    labels.conservativeResize(labels.size() + train.x.rows());
+    labels.tail(train.x.rows()).setConstant(static_cast<int>(a));
+    const auto& test = d.takes[static_cast<std::size_t>(ids[1])];
+    seq.conservativeResize(seq.rows() + test.x.rows(), Eigen::NoChange);
+    seq.bottomRows(test.x.rows()) = test.x;
+  }
+  imupose::SvmTrainOptions so;
+  so.c_grid = {10};
+  so.gamma_grid = {1};
+  so.probability = true;
+  model.classifier = imupose::train_svm(sx, labels, acts, so).model;
+  imupose::WindowSettings w;
+  w.frames = 15;
+  model.window = w;
+
+  const ev::EstimatorRun r = ev::run_estimator(model, seq);
+  const auto n = static_cast<int>(acts.size());
+  ASSERT_EQ(r.frame_class.size(), static_cast<std::size_t>(seq.rows()));
+  const ev::SequenceWeights batch = ev::window_weights(r.frame_class, n, 15);
+  EXPECT_TRUE(r.window_weights.isApprox(batch.weights, 1e-12));
+  EXPECT_EQ(r.window_class, batch.argmax);
+  std::vector<Eigen::MatrixXd> gp_pred;
+  for (const auto& gp : model.activities) gp_pred.push_back(imupose::predict_mean(gp, seq));
+  for (Eigen::Index i = 0; i < seq.rows(); ++i) {
+    Eigen::VectorXd blend = Eigen::VectorXd::Zero(seq.cols() > 0 ? gp_pred[0].cols() : 0);
+    for (int a = 0; a < n; ++a)
+      blend += batch.weights(i, a) * gp_pred[static_cast<std::size_t>(a)].row(i).transpose();
+    EXPECT_LT((r.pose_window.row(i).transpose() - blend).cwiseAbs().maxCoeff(), 1e-9) << "frame " << i;
+    const auto& own = gp_pred[static_cast<std::size_t>(r.frame_class[static_cast<std::size_t>(i)])];
+    EXPECT_LT((r.pose_frame.row(i) - own.row(i)).cwiseAbs().maxCoeff(), 1e-9) << "frame " << i;
+    EXPECT_NEAR(r.hmm_weights.row(i).sum(), 1.0, 1e-9);
+  }
+  // A switch of activity reaches the window: more than one class wins somewhere in the sequence.
+  EXPECT_GT(std::set<int>(r.window_class.begin(), r.window_class.end()).size(), 1u);
 }
 
 TEST(Metrics, ConfusionRecallPrecision) {
