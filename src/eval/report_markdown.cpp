@@ -68,7 +68,7 @@ std::string known_table(const KnownActivityResult& k) {
 }
 
 std::string known_summary_table(const KnownActivityResult& k) {
-  rp::MarkdownTable c({"summary", "ours", "reference run (issue)", "paper"},
+  rp::MarkdownTable c({"summary", "ours", "reference implementation", "paper"},
                       {rp::Align::kLeft, rp::Align::kRight, rp::Align::kRight, rp::Align::kRight});
   const MethodMeans& m = k.mean_of_cells;
   c.add_row({"GP, mean of the actor×activity means [°]", rp::fmt(m.gp.mean, 2),
@@ -108,7 +108,7 @@ std::string header(const StudyResult& s) {
      << "The paper's activities (clapping, golfing, hopping, scratching head, walking, waving) were not "
      << "available; the benchmark uses Bandai Namco's 8 contents with each style as one actor (see "
      << "the data README). The reference numbers are those of a reference implementation of the paper's "
-     << "method on exactly this data, quoted in the issue (1° white noise); the paper's own numbers are on "
+     << "method on exactly this data, run with 1° white noise; the paper's own numbers are on "
      << "different data.\n\n";
   return md.str();
 }
@@ -186,7 +186,7 @@ std::string combined(const StudyResult& s) {
   for (const auto& [actor, a] : c.per_actor) t.add_row(row(actor, a, rp::fmt(a.window_lag_frames.mean, 1)));
   t.add_row(row("**all**", c.overall, ""));
   md << t.str() << "\n";
-  md << "Reference run (issue): " << rp::fmt_percent(kRefCombinedCorrect, 0)
+  md << "Reference implementation: " << rp::fmt_percent(kRefCombinedCorrect, 0)
      << " frames correct with the window, " << kRefCombinedError << "° error (" << kRefCombinedOracle
      << "° with the true activity).\n\n"
      << "![window weights](window_weights.svg)\n\n![Fig. 4 traces](traces.svg)\n\n";
@@ -198,7 +198,8 @@ std::string sensors(const StudyResult& s) {
   std::ostringstream md;
   md << "## 3.5 Number of sensors (walking)\n\n"
      << "Layouts of the paper: 4 = both wrists + both shins; 3 = both wrists + left shin; 2 = left wrist + "
-     << "right shin. Leave-one-take-out per person. Reference run (issue): CMU subjects 7 / 8: 2.1° / 2.6° "
+     << "right shin. Leave-one-take-out per person. Reference implementation: CMU subjects 7 / 8: 2.1° / "
+        "2.6° "
         "with "
      << "4 sensors, about +0.4° with 2.\n\n";
   std::vector<std::string> head{"dataset",       "person",   "sensors",  "GP [°]",

@@ -1,4 +1,4 @@
-// GP benchmarks (issue 2): fit with full hyperparameter optimisation for M in {100, 250, 500, 1000,
+// GP benchmarks: fit with full hyperparameter optimisation for M in {100, 250, 500, 1000,
 // 2000}, d = 8, D = 35; single-frame mean and mean+variance at M = 500; model load of 6 activities x
 // M = 500. Synthetic but realistic data: 8 sensor-like inputs driven by a 3-dof latent motion, 35
 // smooth joint-angle-like outputs, noise, fixed seed.
