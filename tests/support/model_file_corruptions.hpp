@@ -1,6 +1,6 @@
-// Corrupt variants of a valid model file, shared by tests/test_model_file.cpp (each must be rejected with
-// a FormatError) and the fuzz corpus in tests/fuzz/corpus/model_file/ (written by that test when
-// IMUPOSE_WRITE_MODEL_CORPUS names a folder). fix_checksums() re-seals edited bytes so that the checks
+// Corrupt variants of a valid model file, shared by tests/imupose/model/test_model_file.cpp (each must be
+// rejected with a FormatError) and the fuzz corpus in tests/fuzz/corpus/model_file/ (written by that test
+// when IMUPOSE_WRITE_MODEL_CORPUS names a folder). fix_checksums() re-seals edited bytes so that the checks
 // behind the CRCs (dimensions, NaN, kinds, offsets) are reached.
 #pragma once
 
