@@ -12,11 +12,9 @@ namespace {
 // One Estimator over the whole sequence in `mode`: classes, raw weights and blended poses per frame.
 void run_mode(const Model& model, WindowMode mode, const Eigen::MatrixXd& x, std::vector<int>* frame_class,
               std::vector<int>& window_class, Eigen::MatrixXd* weights, Eigen::MatrixXd& pose) {
-  Model m = model;
   WindowSettings settings = model.window.value_or(WindowSettings{});
   settings.mode = mode;
-  m.window = settings;
-  Estimator est(m);
+  Estimator est(model.activities, model.classifier, settings);
   const Eigen::Index frames = x.rows();
   pose.resize(frames, est.output_dim());
   if (weights != nullptr) weights->resize(frames, est.num_activities());

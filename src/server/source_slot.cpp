@@ -10,11 +10,7 @@ namespace imupose::server {
 
 SourceSlot::SourceSlot(std::unique_ptr<sensors::SensorSource> source, std::vector<int> sites,
                        const TimeoutConfig& timeouts)
-    : source_(std::move(source)),
-      name_(source_->name()),
-      sites_(std::move(sites)),
-      reconnect_min_us_(timeouts.reconnect_min_us),
-      backoff_(timeouts) {}
+    : source_(std::move(source)), name_(source_->name()), sites_(std::move(sites)), backoff_(timeouts) {}
 
 void SourceSlot::try_open(std::int64_t now, spdlog::logger& log) {
   try {
@@ -39,13 +35,14 @@ void SourceSlot::try_open(std::int64_t now, spdlog::logger& log) {
 void SourceSlot::keep_connected(std::int64_t now, spdlog::logger& log) {
   const sensors::SourceState state = source_->state();
   if (state == sensors::SourceState::kLost) {
+    const std::int64_t delay_us = backoff_.after_loss();
     if (!failing_logged_) {
       log.warn("sensor_lost sensor={} read_errors={} retry_in_ms={}", name_, source_->counters().read_errors,
-               reconnect_min_us_ / 1000);
+               delay_us / 1000);
       failing_logged_ = true;
     }
     source_->close();
-    next_retry_ = now + backoff_.after_loss();
+    next_retry_ = now + delay_us;
   } else if (state == sensors::SourceState::kClosed && now >= next_retry_) {
     try_open(now, log);
   }

@@ -69,7 +69,6 @@ class SourceSlot {
   std::unique_ptr<sensors::SensorSource> source_;
   std::string name_;
   std::vector<int> sites_;
-  std::int64_t reconnect_min_us_;
   ReconnectBackoff backoff_;
   std::int64_t next_retry_ = 0;
   bool failing_logged_ = false;  // the current outage has been logged
