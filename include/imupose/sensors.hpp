@@ -3,6 +3,7 @@
 #pragma once
 
 #include "imupose/sensors/hid_descriptor.hpp"
+#include "imupose/sensors/hid_orientation.hpp"
 #include "imupose/sensors/hub_report.hpp"
 #include "imupose/sensors/rvc_parser.hpp"
 #include "imupose/sensors/site_sample.hpp"

@@ -6,3 +6,9 @@ add_library(imupose_fake_hidapi STATIC fake_hidapi.cpp)
 target_include_directories(imupose_fake_hidapi PUBLIC "${PROJECT_SOURCE_DIR}/tests" "${IMUPOSE_HIDAPI_INCLUDE_DIR}")
 target_link_libraries(imupose_fake_hidapi PUBLIC Threads::Threads)
 imupose_set_warnings(imupose_fake_hidapi)
+# The same fake as a shared library to preload in place of libhidapi-hidraw into the production
+# binaries (which link hidapi dynamically): the end-to-end tests run the shipped poseserver on it.
+add_library(imupose_fake_hidapi_preload SHARED fake_hidapi.cpp)
+target_include_directories(imupose_fake_hidapi_preload PRIVATE "${PROJECT_SOURCE_DIR}/tests" "${IMUPOSE_HIDAPI_INCLUDE_DIR}")
+target_link_libraries(imupose_fake_hidapi_preload PRIVATE Threads::Threads)
+imupose_set_warnings(imupose_fake_hidapi_preload)

@@ -322,6 +322,13 @@ hid_device* hid_open_path(const char* path) {
   return dev;
 }
 
+// hidapi 0.14's call (0.13.1, whose header the fake compiles against, lacks it): what a production
+// binary resolves at run time when this fake is preloaded in place of libhidapi-hidraw.
+int hid_get_report_descriptor(hid_device* dev, unsigned char* buf, size_t buf_size) {
+  if (dev == nullptr) return -1;
+  return imupose_fake_hid_report_descriptor(dev->path.c_str(), buf, buf_size);
+}
+
 hid_device* hid_open(unsigned short vendor_id, unsigned short product_id, const wchar_t* serial_number) {
   std::string path;
   {

@@ -14,6 +14,10 @@
 //   device <path> <vid hex> <pid hex> <serial> <usage_page hex> <usage hex> <interface> <descriptor hex>
 //   input <path> <report hex>          queued in file order
 //   rate <path> <reports per second>   release queued inputs at this pace (0: all at once)
+//
+// `imupose_fake_hidapi_preload` is the same fake as a shared library that takes the place of the real
+// libhidapi-hidraw in a production binary: `LD_PRELOAD=libimupose_fake_hidapi_preload.so poseserver ...`
+// (its hid_get_report_descriptor serves the scripted descriptors, as hidapi 0.14's does sysfs').
 #pragma once
 
 #include <cstddef>
@@ -64,6 +68,9 @@ void fail_feature_reports(const std::string& path, bool fail);
 [[nodiscard]] std::vector<std::uint8_t> report_descriptor(const std::string& path);
 
 }  // namespace imupose::fake_hid
+
+/// hidapi 0.14's descriptor call, which the fake also provides (0.13.1's header does not declare it).
+extern "C" int hid_get_report_descriptor(struct hid_device_* dev, unsigned char* buf, std::size_t buf_size);
 
 /// C entry for the HID source built as `imupose_hid_fake`: its default descriptor reader asks the fake
 /// instead of sysfs. Returns the descriptor length, or -1 when `path` is unknown or `size` too small.

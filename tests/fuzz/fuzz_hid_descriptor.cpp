@@ -1,12 +1,15 @@
 // Fuzz target: HID report descriptor parser and HID Sensor locator. Any input either parses or throws
 // FormatError (nothing else, no crash); on success every located value is read from a report built
-// from the same bytes (bounds checks of the bit extraction).
+// from the same bytes (bounds checks of the bit extraction), every located sensor's orientation is
+// decoded from it (quaternion, rotation matrix or tilt, with either option), and every refused
+// orientation collection has a message.
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
 #include <vector>
 
 #include "imupose/sensors/hid_descriptor.hpp"
+#include "imupose/sensors/hid_orientation.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   imupose::HidDescriptor d;
@@ -34,11 +37,25 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       (void)f.usage_count();
     }
   }
-  for (const auto& s : imupose::locate_hid_orientation_sensors(d)) {
+  const auto search = imupose::search_hid_orientation_sensors(d);
+  for (const auto& r : search.refusals)
+    if (r.empty()) std::abort();
+  for (const auto& s : search.sensors) {
     double v = 0;
     std::vector<std::uint8_t> report(s.input_wire_size + 1, 0x5A);
+    for (std::size_t i = 0; i < report.size(); ++i) report[i] = size > 0 ? data[(i * 7) % size] : 0;
     for (const auto& t : s.tilt) (void)t.read(report.data(), report.size(), v);
     for (const auto& q : s.quaternion) (void)q.read(report.data(), report.size(), v);
+    for (const auto& m : s.rotation_matrix) (void)m.read(report.data(), report.size(), v);
+    for (const bool flip : {false, true}) {
+      Eigen::Vector3d ypr = Eigen::Vector3d::Zero();
+      // The report as hidraw delivers it: the data starts after the id byte when ids are used.
+      const std::size_t skip = d.uses_report_ids() ? 1 : 0;
+      if (imupose::read_hid_orientation(s, report.data() + skip, s.input_wire_size - skip, {flip, flip},
+                                        ypr) &&
+          !ypr.allFinite())
+        std::abort();
+    }
     std::vector<std::uint8_t> feature(s.feature_wire_size + 1, 0);
     (void)s.power_full.where.write_raw(feature.data(), feature.size(), s.power_full.value);
     (void)s.report_interval.write_raw(feature.data(), feature.size(), 10);

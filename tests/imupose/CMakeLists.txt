@@ -11,7 +11,7 @@ set(imupose_header_tests
   motion/test_body_model motion/test_bvh motion/test_kinematics motion/test_motion_cleanup
   motion/test_pose_error motion/test_sensor_features motion/test_sensor_noise motion/test_time_alignment
   motion/test_virtual_sensor
-  sensors/test_hid_descriptor sensors/test_hub_report sensors/test_rvc_parser)
+  sensors/test_hid_descriptor sensors/test_hid_orientation sensors/test_hub_report sensors/test_rvc_parser)
 foreach(test IN LISTS imupose_header_tests)
   get_filename_component(name "${test}" NAME)
   imupose_add_gtest(${name} SOURCES "${test}.cpp" LABELS unit)

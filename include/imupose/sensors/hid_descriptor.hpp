@@ -1,5 +1,6 @@
 // HID report descriptor parser (Device Class Definition for HID 1.11, §6.2.2) and the locator of the
-// HID Sensor Usage Tables fields poseserver reads (Inclinometer 3D, Device Orientation).
+// HID Sensor Usage Tables fields poseserver reads (Inclinometer 3D, Device Orientation: quaternion,
+// rotation matrix or tilt X/Y/Z).
 //
 // A report descriptor is a byte string of items. Short items: one prefix byte (bTag:4 bType:2 bSize:2,
 // bSize 3 meaning 4 data bytes) then 0/1/2/4 little-endian data bytes. Long items: 0xFE, bDataSize,
@@ -243,6 +244,7 @@ inline constexpr std::uint32_t kDeviceOrientation = hid_usage(kPage, 0x8A);
 inline constexpr std::uint32_t kTiltX = hid_usage(kPage, 0x47F);  ///< Data field: Tilt X axis
 inline constexpr std::uint32_t kTiltY = hid_usage(kPage, 0x480);
 inline constexpr std::uint32_t kTiltZ = hid_usage(kPage, 0x481);
+inline constexpr std::uint32_t kRotationMatrix = hid_usage(kPage, 0x482);  ///< 9 values, row-major
 inline constexpr std::uint32_t kQuaternion = hid_usage(kPage, 0x483);      ///< 4 values: X, Y, Z, W
 inline constexpr std::uint32_t kReportInterval = hid_usage(kPage, 0x30E);  ///< property, milliseconds
 inline constexpr std::uint32_t kReportState = hid_usage(kPage, 0x316);
@@ -264,13 +266,19 @@ struct HidPropertyWrite {
 
 /// The HID Sensor fields of one orientation sensor collection.
 struct HidSensorLayout {
+  /// The sensor collection's usage.
   enum class Kind : std::uint8_t { kInclinometer3D, kDeviceOrientation };
+  /// Which data fields the orientation is read from. When a collection has several, the most complete
+  /// one wins: quaternion, then rotation matrix, then tilt (which loses nothing only for yaw-free use).
+  enum class Representation : std::uint8_t { kQuaternion, kRotationMatrix, kTilt };
   Kind kind = Kind::kInclinometer3D;
-  int collection = -1;               ///< the sensor's physical collection
-  std::uint8_t input_report_id = 0;  ///< report id of the input report holding the data fields
-  std::size_t input_wire_size = 0;   ///< bytes hidraw delivers for it (with the id byte when used)
-  HidValueLocator tilt[3];           ///< Inclinometer 3D: tilt X, Y, Z
-  HidValueLocator quaternion[4];     ///< Device Orientation: X, Y, Z, W (HID order)
+  Representation representation = Representation::kTilt;
+  int collection = -1;                 ///< the sensor's physical collection
+  std::uint8_t input_report_id = 0;    ///< report id of the input report holding the data fields
+  std::size_t input_wire_size = 0;     ///< bytes hidraw delivers for it (with the id byte when used)
+  HidValueLocator tilt[3];             ///< kTilt: tilt X, Y, Z
+  HidValueLocator quaternion[4];       ///< kQuaternion: X, Y, Z, W (HID order)
+  HidValueLocator rotation_matrix[9];  ///< kRotationMatrix: M11, M12, M13, M21, ..., M33 (row-major)
   // Feature-report properties (absent → !valid()); all share one feature report in practice.
   std::uint8_t feature_report_id = 0;
   std::size_t feature_wire_size = 0;
@@ -279,8 +287,36 @@ struct HidSensorLayout {
   HidPropertyWrite report_all;      ///< report state → all events
 };
 
-/// Locates every Inclinometer 3D / Device Orientation collection whose data fields are complete.
-/// Returns them in descriptor order (empty when the descriptor has none).
+inline const char* to_string(HidSensorLayout::Kind k) noexcept {
+  return k == HidSensorLayout::Kind::kInclinometer3D ? "Inclinometer 3D" : "Device Orientation";
+}
+inline const char* to_string(HidSensorLayout::Representation r) noexcept {
+  switch (r) {
+    case HidSensorLayout::Representation::kQuaternion:
+      return "quaternion";
+    case HidSensorLayout::Representation::kRotationMatrix:
+      return "rotation matrix";
+    case HidSensorLayout::Representation::kTilt:
+      return "tilt";
+  }
+  return "?";
+}
+
+/// Every orientation collection of a descriptor: the usable ones, and for each one that is not, what it
+/// lacks, e.g. "Device Orientation collection (0x20:0x008A) at descriptor byte 0: quaternion field
+/// (0x20:0x0483) has report count 3, need 4 (input report 1, descriptor byte 57)".
+struct HidOrientationSearch {
+  std::vector<HidSensorLayout> sensors;  ///< in descriptor order
+  std::vector<std::string> refusals;     ///< one line per unusable orientation collection
+};
+
+/// Locates the orientation data of every Inclinometer 3D / Device Orientation collection by usage, as
+/// the Linux hid-sensor-hub driver and Android's dynamic-sensor HAL do: a Data input field is taken
+/// whether it is declared Variable or Array (the HID Sensor Usages examples declare the quaternion
+/// `Input (Data,Array,Abs)`); Constant or Relative fields are refused and named.
+HidOrientationSearch search_hid_orientation_sensors(const HidDescriptor& d);
+
+/// The usable sensors of search_hid_orientation_sensors (empty when the descriptor has none).
 std::vector<HidSensorLayout> locate_hid_orientation_sensors(const HidDescriptor& d);
 
 }  // namespace imupose

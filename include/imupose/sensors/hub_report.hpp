@@ -63,6 +63,11 @@ inline constexpr std::uint8_t kFlagClockRestart = 1U << 0U;
 constexpr std::size_t report_size(std::size_t sites) noexcept {
   return kHeaderBytes + kSiteBytes * sites + kCrcBytes;
 }
+/// N of a report of `bytes` bytes (6 + 14 N + 2, N >= 1), or 0 when no N gives that size.
+constexpr std::size_t sites_in_report(std::size_t bytes) noexcept {
+  if (bytes < report_size(1) || (bytes - kHeaderBytes - kCrcBytes) % kSiteBytes != 0) return 0;
+  return (bytes - kHeaderBytes - kCrcBytes) / kSiteBytes;
+}
 }  // namespace hub
 
 struct HubSite {

@@ -1,5 +1,6 @@
 #include "sensors/hid/hid_devices.hpp"
 
+#include <dlfcn.h>
 #include <hidapi.h>
 
 #include <cstdio>
@@ -8,6 +9,7 @@
 #include <sstream>
 
 #include "imupose/core/error.hpp"
+#include "imupose/sensors/hub_report.hpp"
 
 #ifdef IMUPOSE_HID_FAKE
 extern "C" int imupose_fake_hid_report_descriptor(const char* path, unsigned char* buf, std::size_t size);
@@ -106,7 +108,7 @@ std::vector<HidDeviceEntry> select_hid_devices(const HidSelector& s, const std::
   return out;
 }
 
-std::string format_hid_devices(const std::vector<HidDeviceEntry>& devices) {
+std::string format_hid_devices(const std::vector<HidDeviceEntry>& devices, const DescriptorReader& reader) {
   std::ostringstream o;
   if (devices.empty()) {
     o << "no HID devices found (is the device plugged in, and may this user read /dev/hidraw*?)\n";
@@ -122,6 +124,20 @@ std::string format_hid_devices(const std::vector<HidDeviceEntry>& devices) {
       << "      serial=\"" << d.serial_number << "\" interface=" << d.interface_number << " usage_page=0x"
       << hex4(d.usage_page) << " usage=0x" << hex4(d.usage) << " release=0x" << hex4(d.release_number)
       << "\n";
+    // hidapi lists one entry per top-level collection of a node: describe the node's descriptor once.
+    bool first_of_path = true;
+    for (const auto& k : devices) {
+      if (&k == &d) break;
+      first_of_path = first_of_path && k.path != d.path;
+    }
+    if (reader && first_of_path) {
+      try {
+        for (const auto& line : describe_hid_descriptor(reader(d.path)))
+          o << "      descriptor: " << line << "\n";
+      } catch (const std::exception& e) {
+        o << "      descriptor: cannot be used: " << e.what() << "\n";
+      }
+    }
     // The narrowest selector that identifies this interface among those enumerated.
     HidSelector s;
     s.vendor_id = d.vendor_id;
@@ -147,7 +163,7 @@ std::string format_hid_devices(const std::vector<HidDeviceEntry>& devices) {
 
 std::string list_hid_devices() {
   try {
-    return format_hid_devices(enumerate_hid_devices());
+    return format_hid_devices(enumerate_hid_devices(), default_descriptor_reader());
   } catch (const std::exception& e) {
     return std::string("cannot enumerate HID devices: ") + e.what() + "\n";
   }
@@ -167,6 +183,55 @@ std::vector<std::uint8_t> read_sysfs_report_descriptor(const std::string& path) 
   return bytes;
 }
 
+bool is_hub_descriptor(const HidDescriptor& d) {
+  return d.top_level_usage() == hid_usage(hub::kUsagePage, hub::kUsage) &&
+         d.find_report(HidReportKind::kInput, hub::kReportId) != nullptr;
+}
+
+std::vector<std::string> describe_hid_descriptor(const std::vector<std::uint8_t>& bytes) {
+  const HidDescriptor d = HidDescriptor::parse(bytes);
+  std::vector<std::string> lines;
+  const auto* hub_input = d.find_report(HidReportKind::kInput, hub::kReportId);
+  if (hub_input != nullptr && is_hub_descriptor(d)) {
+    const std::size_t size = hub_input->wire_size(d.uses_report_ids());
+    const std::size_t sites = hub::sites_in_report(size);
+    if (sites == 0)
+      lines.push_back("imupose body hub, not usable: input report 0x21 of " + std::to_string(size) +
+                      " bytes is not 6 + 14 N + 2");
+    else
+      lines.push_back("imupose body hub, " + std::to_string(sites) +
+                      " sites (kind: hub; input report 0x21, " + std::to_string(size) + " bytes)");
+  }
+  const HidOrientationSearch search = search_hid_orientation_sensors(d);
+  for (std::size_t i = 0; i < search.sensors.size(); ++i) {
+    const HidSensorLayout& s = search.sensors[i];
+    lines.push_back("sensor_index " + std::to_string(i) + ": " + to_string(s.kind) +
+                    " (0x20:" + (s.kind == HidSensorLayout::Kind::kInclinometer3D ? "0x0086" : "0x008A") +
+                    "), reads the " + to_string(s.representation) + " (input report " +
+                    std::to_string(s.input_report_id) + ", " + std::to_string(s.input_wire_size) + " bytes)");
+  }
+  for (const auto& r : search.refusals) lines.push_back("not usable: " + r);
+  if (lines.empty()) lines.emplace_back("no orientation sensor collection");
+  return lines;
+}
+
+std::vector<std::uint8_t> read_hidapi_report_descriptor(const std::string& path) {
+  using GetDescriptor = int (*)(hid_device*, unsigned char*, size_t);
+  // Not in hidapi 0.13.1's header, so resolved by name; a hidapi that has it (0.14+) or a library
+  // preloaded in its place provides it.
+  const auto get = reinterpret_cast<GetDescriptor>(dlsym(RTLD_DEFAULT, "hid_get_report_descriptor"));
+  if (get == nullptr)
+    throw DeviceError("HID device " + path + ": the loaded hidapi has no hid_get_report_descriptor");
+  hid_device* dev = hid_open_path(path.c_str());
+  if (dev == nullptr) throw DeviceError("HID device " + path + ": hid_open_path failed");
+  std::vector<std::uint8_t> bytes(4096);  // HID_MAX_DESCRIPTOR_SIZE
+  const int n = get(dev, bytes.data(), bytes.size());
+  hid_close(dev);
+  if (n <= 0) throw DeviceError("HID device " + path + ": hid_get_report_descriptor failed");
+  bytes.resize(static_cast<std::size_t>(n));
+  return bytes;
+}
+
 DescriptorReader default_descriptor_reader() {
 #ifdef IMUPOSE_HID_FAKE
   return [](const std::string& path) {
@@ -177,6 +242,7 @@ DescriptorReader default_descriptor_reader() {
     return buf;
   };
 #else
+  if (dlsym(RTLD_DEFAULT, "hid_get_report_descriptor") != nullptr) return read_hidapi_report_descriptor;
   return read_sysfs_report_descriptor;
 #endif
 }

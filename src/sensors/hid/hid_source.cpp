@@ -2,8 +2,6 @@
 
 #include <hidapi.h>
 
-#include <Eigen/Geometry>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -15,8 +13,8 @@
 
 #include <cerrno>
 
-#include "imupose/core/angles.hpp"
 #include "imupose/core/error.hpp"
+#include "imupose/sensors/hid_orientation.hpp"
 
 namespace imupose::sensors::hid {
 namespace {
@@ -29,14 +27,11 @@ std::string utf8_error(hid_device* dev) {
   return out;
 }
 
-bool is_hub_descriptor(const HidDescriptor& d) {
-  return d.top_level_usage() == hid_usage(hub::kUsagePage, hub::kUsage) &&
-         d.find_report(HidReportKind::kInput, hub::kReportId) != nullptr;
-}
-
 }  // namespace
 
 HidSource::HidSource(HidSourceConfig config) : config_(std::move(config)) {
+  orientation_options_.quaternion_wxyz = config_.quaternion_wxyz;
+  orientation_options_.tilt_windows_axes = config_.tilt_windows_axes;
   if (config_.sites.empty())
     throw InvalidArgument("HID source " + config_.selector.describe() + ": no site configured");
   if (config_.kind == HidDeviceKind::kSensor && config_.sites.size() != 1)
@@ -104,11 +99,10 @@ void HidSource::open() {
     info.kind = HidDeviceKind::kHub;
     const auto* r = descriptor_.find_report(HidReportKind::kInput, hub::kReportId);
     info.hub_report_size = r != nullptr ? r->wire_size(descriptor_.uses_report_ids()) : 0;
-    if (info.hub_report_size < hub::report_size(1) ||
-        (info.hub_report_size - hub::kHeaderBytes - hub::kCrcBytes) % hub::kSiteBytes != 0)
+    info.hub_sites = hub::sites_in_report(info.hub_report_size);
+    if (info.hub_sites == 0)
       throw DeviceError(where + ": hub input report of " + std::to_string(info.hub_report_size) +
                         " bytes is not 6 + 14 N + 2");
-    info.hub_sites = (info.hub_report_size - hub::kHeaderBytes - hub::kCrcBytes) / hub::kSiteBytes;
     if (config_.sites.size() > info.hub_sites)
       throw DeviceError(where + ": hub reports " + std::to_string(info.hub_sites) + " sites, config maps " +
                         std::to_string(config_.sites.size()));
@@ -116,11 +110,15 @@ void HidSource::open() {
     if (config_.sites.size() != 1)
       throw DeviceError(where + ": a HID sensor serves exactly one site, config gives " +
                         std::to_string(config_.sites.size()));
-    const auto sensors = locate_hid_orientation_sensors(descriptor_);
-    if (sensors.empty())
-      throw DeviceError(
-          where + ": its report descriptor has no complete Inclinometer 3D (0x20:0x86, tilt X/Y/Z) or " +
-          "Device Orientation (0x20:0x8A, quaternion) collection");
+    const HidOrientationSearch search = search_hid_orientation_sensors(descriptor_);
+    const auto& sensors = search.sensors;
+    if (sensors.empty()) {
+      std::string why;
+      for (const auto& r : search.refusals) why += "; " + r;
+      throw DeviceError(where + ": its report descriptor has no usable Inclinometer 3D (0x20:0x0086) or " +
+                        "Device Orientation (0x20:0x008A) collection" +
+                        (why.empty() ? std::string(" (it declares neither)") : why));
+    }
     if (config_.sensor_index < 0 || static_cast<std::size_t>(config_.sensor_index) >= sensors.size())
       throw DeviceError(where + ": sensor_index " + std::to_string(config_.sensor_index) +
                         " but the descriptor has " + std::to_string(sensors.size()) + " orientation sensors");
@@ -263,34 +261,9 @@ void HidSource::handle_sensor_report(const std::uint8_t* data, std::size_t n, st
   SiteSample sample;
   sample.site = config_.sites[0];
   sample.utime = now;
-  if (s.kind == HidSensorLayout::Kind::kDeviceOrientation) {
-    double q[4];
-    for (int k = 0; k < 4; ++k)
-      if (!s.quaternion[k].read(payload, size, q[k])) {
-        ++counters_.corrupt_packets;
-        return;
-      }
-    // HID order X, Y, Z, W; some firmware sends W first.
-    const Eigen::Quaterniond quat = config_.quaternion_wxyz ? Eigen::Quaterniond(q[0], q[1], q[2], q[3])
-                                                            : Eigen::Quaterniond(q[3], q[0], q[1], q[2]);
-    if (!(quat.squaredNorm() > 1e-6) || !std::isfinite(quat.squaredNorm())) {
-      ++counters_.corrupt_packets;
-      return;
-    }
-    sample.ypr = quaternion_to_ypr(quat);
-  } else {
-    double t[3];
-    for (int k = 0; k < 3; ++k) {
-      if (!s.tilt[k].read(payload, size, t[k])) {
-        ++counters_.corrupt_packets;
-        return;
-      }
-      // HID Sensor Inclinometer angles are degrees unless the field says radians.
-      if (s.tilt[k].unit != hid_sensor::kUnitRadians) t[k] = deg_to_rad(t[k]);
-    }
-    const double roll = config_.tilt_windows_axes ? t[1] : t[0];
-    const double pitch = config_.tilt_windows_axes ? t[0] : t[1];
-    sample.ypr = Eigen::Vector3d(wrap_angle(t[2]), pitch, wrap_angle(roll));
+  if (!read_hid_orientation(s, payload, size, orientation_options_, sample.ypr)) {
+    ++counters_.corrupt_packets;
+    return;
   }
   ++counters_.packets;
   out.push_back(sample);

@@ -10,12 +10,14 @@
 #include "fakes/hid_descriptor_builder.hpp"
 #include "imupose/sensors/hid_descriptor.hpp"
 #include "imupose/sensors/hub_report.hpp"
+#include "support/hid_sensor_examples.hpp"
 
 namespace imupose {
 namespace {
 
 using fake_hid::DescriptorBuilder;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 std::string parse_error(const std::vector<std::uint8_t>& bytes) {
   try {
@@ -327,6 +329,88 @@ TEST(HidDescriptorErrors, ReportTooLong) {
   // 0xFFFF × 32 bits: far above hidraw's 4096-byte report buffer.
   EXPECT_THAT(parse_error({0x75, 0x20, 0x96, 0xFF, 0xFF, 0x81, 0x02}),
               HasSubstr("at byte 5: Input (0x81): Input report 0 grows beyond"));
+}
+
+// ---- orientation collections that cannot be used: the refusal names what is missing ----------------
+
+std::vector<std::string> refusals(const std::vector<std::uint8_t>& bytes) {
+  const auto search = search_hid_orientation_sensors(HidDescriptor::parse(bytes));
+  EXPECT_TRUE(search.sensors.empty());
+  return search.refusals;
+}
+
+namespace ex = test::hid_examples;
+
+std::vector<std::uint8_t> orientation_with(std::initializer_list<ex::Bytes> data_fields) {
+  ex::Bytes b = ex::cat({ex::sensor_begin(ex::kDeviceOrientation, 1), ex::sample_input_state_and_event()});
+  for (const auto& f : data_fields) b.insert(b.end(), f.begin(), f.end());
+  b.push_back(0xC0);
+  return b;
+}
+
+TEST(HidOrientationRefusal, QuaternionWithThreeValuesNamesCountAndReport) {
+  const auto bytes = orientation_with({ex::data_field_16(ex::kQuaternion, 3, 0x0E, ex::kArray)});
+  const auto r = refusals(bytes);
+  ASSERT_EQ(r.size(), 1U);
+  // Its Input item: after the 8-byte collection header, the 73 bytes of sensor state and event and the
+  // field's 15 bytes of global items, at byte 8 + 73 + 15 = 96.
+  EXPECT_EQ(
+      r[0],
+      "Device Orientation collection (0x20:0x008A) at descriptor byte 4: quaternion field (0x20:0x0483) has "
+      "report count 3, need 4 (input report 1, descriptor byte 96)");
+}
+
+TEST(HidOrientationRefusal, ConstantRelativeAndSplitFieldsAreNamed) {
+  EXPECT_THAT(refusals(orientation_with({ex::data_field_16(ex::kQuaternion, 4, 0x0E, 0x01)})).at(0),
+              HasSubstr("quaternion field (0x20:0x0483) is Constant, need Data (input report 1"));
+  EXPECT_THAT(refusals(orientation_with({ex::data_field_16(ex::kRotationMatrix, 9, 0x0E, 0x06)})).at(0),
+              HasSubstr("rotation matrix field (0x20:0x0482) is Relative, need Absolute (input report 1"));
+  EXPECT_THAT(refusals(orientation_with({ex::data_field_16(ex::kRotationMatrix, 6, 0x0E, ex::kArray)})).at(0),
+              HasSubstr("rotation matrix field (0x20:0x0482) has report count 6, need 9"));
+  // Tilt Y and Z moved to report 2.
+  const auto split = orientation_with({ex::data_field_16(ex::kTiltX, 1, 0x0E, ex::kVariable),
+                                       {0x85, 0x02},
+                                       ex::data_field_16(ex::kTiltY, 1, 0x0E, ex::kVariable),
+                                       ex::data_field_16(ex::kTiltZ, 1, 0x0E, ex::kVariable)});
+  EXPECT_THAT(refusals(split).at(0),
+              HasSubstr("tilt X/Y/Z fields are in input reports 1, 2, 2, need one report"));
+  // Two quaternion fields of 2 values in different reports.
+  const auto halves = orientation_with({ex::data_field_16(ex::kQuaternion, 2, 0x0E, ex::kArray),
+                                        {0x85, 0x02},
+                                        ex::data_field_16(ex::kQuaternion, 2, 0x0E, ex::kArray)});
+  EXPECT_THAT(refusals(halves).at(0),
+              HasSubstr("quaternion field (0x20:0x0483) values are split across input reports 1 and 2"));
+  // Only tilt X and Y: tilt Z is named.
+  const auto two_axes = orientation_with({ex::data_field_16(ex::kTiltX, 1, 0x0E, ex::kVariable),
+                                          ex::data_field_16(ex::kTiltY, 1, 0x0E, ex::kVariable)});
+  EXPECT_THAT(refusals(two_axes).at(0), HasSubstr(": no tilt Z (0x20:0x0481) input field"));
+}
+
+TEST(HidOrientationRefusal, NoDataFieldsAndTheBrokenRepresentationsAreListed) {
+  EXPECT_THAT(refusals(orientation_with({})).at(0),
+              HasSubstr(": no quaternion (0x20:0x0483), rotation matrix (0x20:0x0482) or tilt X/Y/Z "
+                        "(0x20:0x047F..0x0481) input field"));
+  // 0x0484 is Magnetic Flux, not a rotation matrix: nine values of it are no orientation.
+  EXPECT_THAT(refusals(orientation_with({ex::data_field_16(0x0484, 9, 0x0E, ex::kArray)})).at(0),
+              HasSubstr(": no quaternion (0x20:0x0483), rotation matrix (0x20:0x0482)"));
+  const auto both_broken = orientation_with({ex::data_field_16(ex::kQuaternion, 3, 0x0E, ex::kArray),
+                                             ex::data_field_16(ex::kRotationMatrix, 8, 0x0E, ex::kArray)});
+  const std::string r = refusals(both_broken).at(0);
+  EXPECT_THAT(r, HasSubstr("quaternion field (0x20:0x0483) has report count 3, need 4"));
+  EXPECT_THAT(r, HasSubstr("; rotation matrix field (0x20:0x0482) has report count 8, need 9"));
+  EXPECT_THAT(r, Not(HasSubstr("tilt")));
+}
+
+TEST(HidOrientationRefusal, AUsableSensorBesideABrokenOneIsKept) {
+  // Two top-level sensors; the broken one gets report id 2 (byte 7 of its collection header).
+  auto second = orientation_with({ex::data_field_16(ex::kQuaternion, 3, 0x0E, ex::kArray)});
+  second[7] = 0x02;
+  const auto search = search_hid_orientation_sensors(
+      HidDescriptor::parse(ex::cat({ex::device_orientation_quaternion_variable(1), second})));
+  ASSERT_EQ(search.sensors.size(), 1U);
+  EXPECT_EQ(search.sensors[0].input_report_id, 1);
+  ASSERT_EQ(search.refusals.size(), 1U);
+  EXPECT_THAT(search.refusals[0], HasSubstr("(input report 2,"));
 }
 
 }  // namespace

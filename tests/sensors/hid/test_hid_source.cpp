@@ -18,11 +18,13 @@
 #include "sensors/clock.hpp"
 #include "sensors/hid/hid_devices.hpp"
 #include "sensors/hid/hid_source.hpp"
+#include "support/hid_sensor_examples.hpp"
 
 namespace imupose::sensors::hid {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 constexpr const char* kIncl = "/dev/hidraw0";
 constexpr const char* kIncl2 = "/dev/hidraw2";
@@ -110,6 +112,14 @@ TEST_F(HidSourceTest, EntriesSharingAPathAreOneDevice) {
   HidSource by_usage(c);
   by_usage.open();
   EXPECT_EQ(by_usage.open_info().device.path, "/dev/hidraw6");
+  // The listing describes the node's descriptor once, under its first entry.
+  fake_hid::reset();
+  fake_hid::add_device(combo);
+  const std::string text = format_hid_devices(enumerate_hid_devices(), default_descriptor_reader());
+  const auto first = text.find("descriptor: ");
+  ASSERT_NE(first, std::string::npos);
+  EXPECT_EQ(text.find("descriptor: ", first + 1), std::string::npos) << text;
+  EXPECT_LT(first, text.find("usage=0x008a"));
 }
 
 TEST_F(HidSourceTest, SelectsByUsageAndNeverOpensAnUnenumeratedPath) {
@@ -340,7 +350,64 @@ TEST_F(HidSourceTest, DescriptorWithoutOrientationSensorIsRefused) {
   HidSourceConfig c = config();
   c.selector.serial_number = "MOUSE";
   HidSource s(c);
-  EXPECT_THROW(s.open(), DeviceError);
+  try {
+    s.open();
+    FAIL() << "expected DeviceError";
+  } catch (const DeviceError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("no usable Inclinometer 3D (0x20:0x0086) or Device Orientation "
+                                    "(0x20:0x008A) collection (it declares neither)"));
+  }
+}
+
+TEST_F(HidSourceTest, RefusalNamesWhatTheOrientationCollectionLacks) {
+  namespace ex = test::hid_examples;
+  fake_hid::add_device(device("/dev/hidraw9", 0x0009, L"Q3", 0x20, 0x8A,
+                              ex::cat({ex::sensor_begin(ex::kDeviceOrientation, 4),
+                                       ex::sample_input_state_and_event(),
+                                       ex::data_field_16(ex::kQuaternion, 3, 0x0E, ex::kArray),
+                                       {0xC0}})));
+  HidSourceConfig c = config();
+  c.selector.serial_number = "Q3";
+  HidSource s(c);
+  try {
+    s.open();
+    FAIL() << "expected DeviceError";
+  } catch (const DeviceError& e) {
+    EXPECT_THAT(e.what(),
+                HasSubstr("HID device /dev/hidraw9 (serial=Q3): its report descriptor has no usable"));
+    EXPECT_THAT(e.what(),
+                HasSubstr("; Device Orientation collection (0x20:0x008A) at descriptor byte 4: "
+                          "quaternion field (0x20:0x0483) has report count 3, need 4 (input report 4"));
+  }
+  EXPECT_EQ(fake_hid::open_count("/dev/hidraw9"), 0);
+}
+
+TEST_F(HidSourceTest, PublishedArrayQuaternionSampleStreamsAndIsConfigured) {
+  // The HID Sensors Usages Device Orientation sample (no report ids, quaternion Data,Array,Abs).
+  namespace ex = test::hid_examples;
+  const char* path = "/dev/hidraw10";
+  fake_hid::add_device(device(path, 0x000A, L"DEVOR", 0x20, 0x8A, ex::device_orientation_sample()));
+  HidSourceConfig c = config(2);
+  c.selector.serial_number = "DEVOR";
+  c.report_interval_ms = 16;
+  HidSource s(c);
+  s.open();
+  EXPECT_EQ(s.open_info().sensor.representation, HidSensorLayout::Representation::kQuaternion);
+  // Feature report without id: buffer byte 0 is 0, then connection type, reporting state = all events
+  // (1), power state = D0 (1), sensor state, interval = 16 ms (u32), sensitivity.
+  const auto sent = fake_hid::sent_feature_reports(path);
+  ASSERT_EQ(sent.size(), 1U);
+  EXPECT_EQ(sent[0], (std::vector<std::uint8_t>{0, 0, 1, 1, 0, 16, 0, 0, 0, 0, 0}));
+  // z = 0.6, w = 0.8 → yaw 2 atan2(0.6, 0.8); the report is 29 bytes, no id byte.
+  fake_hid::queue_input(path, ex::sample_input_report(0, {0, 0, 60, 80, 0, 0, 0, 0, 0, 0, 0, 0, 0}));
+  std::vector<SiteSample> out;
+  s.read_available(out);
+  ASSERT_EQ(out.size(), 1U);
+  EXPECT_EQ(out[0].site, 2);
+  EXPECT_NEAR(out[0].ypr(0), 1.2870022175865685, 1e-12);
+  EXPECT_NEAR(out[0].ypr(1), 0.0, 1e-12);
+  EXPECT_NEAR(out[0].ypr(2), 0.0, 1e-12);
+  EXPECT_EQ(s.counters().corrupt_packets, 0U);
 }
 
 TEST_F(HidSourceTest, InjectedDescriptorReaderIsUsed) {
@@ -477,6 +544,18 @@ TEST_F(HidSourceTest, ListingShowsSelectorFields) {
   EXPECT_THAT(text, HasSubstr("{ type: hid, vid: 0x1209, pid: 0x0001, serial: \"INC2\" }"));
   EXPECT_THAT(text, HasSubstr("{ type: hid, vid: 0x1209, pid: 0x0003 }"));
   EXPECT_THAT(text, HasSubstr("[imupose body hub?]"));
+  EXPECT_THAT(text, Not(HasSubstr("descriptor:")));  // no reader given
+  // With descriptors: what each node offers, once per node.
+  const std::string described = format_hid_devices(entries, default_descriptor_reader());
+  EXPECT_THAT(described,
+              HasSubstr("      descriptor: sensor_index 0: Inclinometer 3D (0x20:0x0086), reads the tilt "
+                        "(input report 1, 9 bytes)\n"));
+  EXPECT_THAT(described,
+              HasSubstr("      descriptor: sensor_index 0: Device Orientation (0x20:0x008A), reads the "
+                        "quaternion (input report 2, "));
+  EXPECT_THAT(
+      described,
+      HasSubstr("      descriptor: imupose body hub, 4 sites (kind: hub; input report 0x21, 64 bytes)\n"));
   fake_hid::reset();
   EXPECT_THAT(list_hid_devices(), HasSubstr("no HID devices found"));
 }

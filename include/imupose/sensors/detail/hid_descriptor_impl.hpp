@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdio>
+#include <string>
 
 #include "imupose/sensors/hid_descriptor.hpp"
 
@@ -415,8 +416,147 @@ inline HidPropertyWrite hid_selector_write(const HidDescriptor& d, std::uint32_t
 }
 }  // namespace detail
 
-inline std::vector<HidSensorLayout> locate_hid_orientation_sensors(const HidDescriptor& d) {
-  std::vector<HidSensorLayout> out;
+namespace detail {
+
+/// "0x20:0x0483": an extended usage as page:id, the way the messages name usages.
+inline std::string hid_usage_text(std::uint32_t usage) {
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "0x%02X:0x%04X", usage >> 16U, usage & 0xFFFFU);
+  return buf;
+}
+
+/// One orientation data field poseserver reads: its usage, its name in messages, how many values.
+struct HidOrientationUsage {
+  std::uint32_t usage;
+  const char* name;
+  std::uint32_t count;
+};
+
+/// Finds the `want.count` values of data usage `want.usage` inside collection `c` and writes their
+/// locators to `out`. The values are the elements whose usage (HidField::usage_at) is `want.usage`,
+/// in descriptor order, of the collection's Data, Absolute input fields, Variable or Array alike.
+/// Returns "" on success, else what is missing or unsupported, naming usage, report id, flag or size.
+inline std::string hid_locate_values(const HidDescriptor& d, int c, const HidOrientationUsage& want,
+                                     HidValueLocator* out) {
+  const std::string what = std::string(want.name) + " field (" + hid_usage_text(want.usage) + ")";
+  std::uint64_t total = 0;
+  std::size_t fields = 0;
+  const HidField* first = nullptr;
+  std::string unusable;  // why the first field holding the usage cannot be read
+  for (const auto& f : d.fields()) {
+    if (f.kind != HidReportKind::kInput || f.usage_index(want.usage) < 0 || !d.is_within(f.collection, c))
+      continue;
+    std::uint64_t elements = 0;
+    for (std::uint32_t i = 0; i < f.count; ++i) elements += f.usage_at(i) == want.usage ? 1U : 0U;
+    if (elements == 0) continue;
+    const std::string where = " (input report " + std::to_string(f.report_id) + ", descriptor byte " +
+                              std::to_string(f.offset) + ")";
+    std::string flaw;
+    if (f.is_constant()) {
+      flaw = " is Constant, need Data";
+    } else if ((f.flags & hid_flags::kRelative) != 0U) {
+      flaw = " is Relative, need Absolute";
+    } else if (f.bit_size < 2U) {
+      flaw = " has report size " + std::to_string(f.bit_size) + " bits, need 2 to 32";
+    }
+    if (!flaw.empty()) {
+      if (unusable.empty()) unusable = what + flaw + where;
+      continue;
+    }
+    if (first == nullptr) first = &f;
+    ++fields;
+    for (std::uint32_t i = 0; i < f.count; ++i) {
+      if (f.usage_at(i) != want.usage) continue;
+      if (total < want.count) out[total] = HidDescriptor::locator(f, i);
+      ++total;
+    }
+  }
+  if (total == 0)
+    return unusable.empty()
+               ? "no " + std::string(want.name) + " (" + hid_usage_text(want.usage) + ") input field"
+               : unusable;
+  const std::string need = ", need " + std::to_string(want.count);
+  if (total != want.count) {
+    if (fields == 1)
+      return what + " has report count " + std::to_string(first->count) + need + " (input report " +
+             std::to_string(first->report_id) + ", descriptor byte " + std::to_string(first->offset) + ")";
+    return what + " has " + std::to_string(total) + " values in " + std::to_string(fields) + " input fields" +
+           need;
+  }
+  for (std::uint32_t k = 1; k < want.count; ++k)
+    if (out[k].report_id != out[0].report_id)
+      return what + " values are split across input reports " + std::to_string(out[0].report_id) + " and " +
+             std::to_string(out[k].report_id) + ", need one report";
+  return "";
+}
+
+/// Tilt X, Y, Z: three one-value fields that must share one input report.
+inline std::string hid_locate_tilt(const HidDescriptor& d, int c, HidValueLocator (&out)[3]) {
+  static const HidOrientationUsage kAxes[3] = {{hid_sensor::kTiltX, "tilt X", 1},
+                                               {hid_sensor::kTiltY, "tilt Y", 1},
+                                               {hid_sensor::kTiltZ, "tilt Z", 1}};
+  for (int a = 0; a < 3; ++a) {
+    std::string problem = hid_locate_values(d, c, kAxes[a], &out[a]);
+    if (!problem.empty()) return problem;
+  }
+  if (out[1].report_id != out[0].report_id || out[2].report_id != out[0].report_id)
+    return "tilt X/Y/Z fields are in input reports " + std::to_string(out[0].report_id) + ", " +
+           std::to_string(out[1].report_id) + ", " + std::to_string(out[2].report_id) + ", need one report";
+  return "";
+}
+
+/// True when collection `c` holds an input field listing `usage` (to tell "absent" from "broken").
+inline bool hid_declares_input(const HidDescriptor& d, int c, std::uint32_t usage) noexcept {
+  for (const auto& f : d.fields())
+    if (f.kind == HidReportKind::kInput && f.usage_index(usage) >= 0 && d.is_within(f.collection, c))
+      return true;
+  return false;
+}
+
+/// The orientation data of collection `c`, most complete representation first; "" on success, else
+/// why none is usable.
+inline std::string hid_locate_orientation(const HidDescriptor& d, int c, HidSensorLayout& s) {
+  using Rep = HidSensorLayout::Representation;
+  const std::string q = hid_locate_values(d, c, {hid_sensor::kQuaternion, "quaternion", 4}, s.quaternion);
+  if (q.empty()) {
+    s.representation = Rep::kQuaternion;
+    s.input_report_id = s.quaternion[0].report_id;
+    return "";
+  }
+  const std::string m =
+      hid_locate_values(d, c, {hid_sensor::kRotationMatrix, "rotation matrix", 9}, s.rotation_matrix);
+  if (m.empty()) {
+    s.representation = Rep::kRotationMatrix;
+    s.input_report_id = s.rotation_matrix[0].report_id;
+    return "";
+  }
+  const std::string t = hid_locate_tilt(d, c, s.tilt);
+  if (t.empty()) {
+    s.representation = Rep::kTilt;
+    s.input_report_id = s.tilt[0].report_id;
+    return "";
+  }
+  // Name the problems of the representations the collection declares; if it declares none, say so.
+  std::string why;
+  auto add = [&](bool declared, const std::string& problem) {
+    if (declared) why += (why.empty() ? "" : "; ") + problem;
+  };
+  add(hid_declares_input(d, c, hid_sensor::kQuaternion), q);
+  add(hid_declares_input(d, c, hid_sensor::kRotationMatrix), m);
+  add(hid_declares_input(d, c, hid_sensor::kTiltX) || hid_declares_input(d, c, hid_sensor::kTiltY) ||
+          hid_declares_input(d, c, hid_sensor::kTiltZ),
+      t);
+  if (why.empty())
+    why =
+        "no quaternion (0x20:0x0483), rotation matrix (0x20:0x0482) or tilt X/Y/Z (0x20:0x047F..0x0481) "
+        "input field";
+  return why;
+}
+
+}  // namespace detail
+
+inline HidOrientationSearch search_hid_orientation_sensors(const HidDescriptor& d) {
+  HidOrientationSearch result;
   const auto& cols = d.collections();
   for (std::size_t ci = 0; ci < cols.size(); ++ci) {
     const std::uint32_t u = cols[ci].usage;
@@ -424,41 +564,14 @@ inline std::vector<HidSensorLayout> locate_hid_orientation_sensors(const HidDesc
     const int c = static_cast<int>(ci);
     HidSensorLayout s;
     s.collection = c;
-    bool complete = true;
-    if (u == hid_sensor::kInclinometer3D) {
-      s.kind = HidSensorLayout::Kind::kInclinometer3D;
-      const std::uint32_t axes[3] = {hid_sensor::kTiltX, hid_sensor::kTiltY, hid_sensor::kTiltZ};
-      for (int a = 0; a < 3; ++a) {
-        auto loc = d.find_value(HidReportKind::kInput, axes[a], c);
-        if (!loc) {
-          complete = false;
-          break;
-        }
-        s.tilt[a] = *loc;
-      }
-      if (complete) {
-        s.input_report_id = s.tilt[0].report_id;
-        complete = s.tilt[1].report_id == s.input_report_id && s.tilt[2].report_id == s.input_report_id;
-      }
-    } else {
-      s.kind = HidSensorLayout::Kind::kDeviceOrientation;
-      // Quaternion: usually one field, Report Count 4, one usage repeated for every element.
-      int found = 0;
-      for (const auto& f : d.fields()) {
-        if (found == 4) break;
-        if (f.kind != HidReportKind::kInput || f.is_constant() || !f.is_variable() ||
-            !d.is_within(f.collection, c))
-          continue;
-        for (std::uint32_t i = 0; i < f.count && found < 4; ++i)
-          if (f.usage_at(i) == hid_sensor::kQuaternion) s.quaternion[found++] = HidDescriptor::locator(f, i);
-      }
-      complete = found == 4;
-      if (complete) {
-        s.input_report_id = s.quaternion[0].report_id;
-        for (const auto& q : s.quaternion) complete = complete && q.report_id == s.input_report_id;
-      }
+    s.kind = u == hid_sensor::kInclinometer3D ? HidSensorLayout::Kind::kInclinometer3D
+                                              : HidSensorLayout::Kind::kDeviceOrientation;
+    const std::string problem = detail::hid_locate_orientation(d, c, s);
+    if (!problem.empty()) {
+      result.refusals.push_back(std::string(to_string(s.kind)) + " collection (" + detail::hid_usage_text(u) +
+                                ") at descriptor byte " + std::to_string(cols[ci].offset) + ": " + problem);
+      continue;
     }
-    if (!complete) continue;
     const HidReportLayout* in = d.find_report(HidReportKind::kInput, s.input_report_id);
     s.input_wire_size = in != nullptr ? in->wire_size(d.uses_report_ids()) : 0;
     if (auto iv = d.find_value(HidReportKind::kFeature, hid_sensor::kReportInterval, c))
@@ -476,9 +589,13 @@ inline std::vector<HidSensorLayout> locate_hid_orientation_sensors(const HidDesc
       const HidReportLayout* fr = d.find_report(HidReportKind::kFeature, s.feature_report_id);
       s.feature_wire_size = fr != nullptr ? fr->wire_size(d.uses_report_ids()) : 0;
     }
-    out.push_back(s);
+    result.sensors.push_back(s);
   }
-  return out;
+  return result;
+}
+
+inline std::vector<HidSensorLayout> locate_hid_orientation_sensors(const HidDescriptor& d) {
+  return search_hid_orientation_sensors(d).sensors;
 }
 
 }  // namespace imupose

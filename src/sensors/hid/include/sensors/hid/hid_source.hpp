@@ -1,7 +1,8 @@
 // HID orientation input for poseserver through hidapi (hidraw backend), for two device kinds:
 //
-//  (a) HID Sensor Usage Tables devices (usage page 0x20): an Inclinometer 3D (tilt X/Y/Z) or a Device
-//      Orientation (quaternion) collection, located by parsing the report descriptor; one body site.
+//  (a) HID Sensor Usage Tables devices (usage page 0x20): an Inclinometer 3D or a Device Orientation
+//      collection (quaternion, rotation matrix or tilt X/Y/Z), located by parsing the report
+//      descriptor; one body site.
 //  (b) the imupose body hub (hub_report.hpp, docs/hid-hub-report.md): all sites in one report; hub
 //      channel k feeds the k-th configured site; a report's samples are appended oldest first.
 //
@@ -19,13 +20,9 @@
 // corrupt_packets and skipped; a read error closes the handle and sets kLost (the daemon re-opens with
 // backoff; counters.reconnects counts successful re-opens).
 //
-// Angles → SiteSample.ypr (Z-Y'-X'' intrinsic, radians):
-//  - Device Orientation: the quaternion (HID order X, Y, Z, W unless configured as W, X, Y, Z), scaled
-//    by its unit exponent, normalised, → yaw/pitch/roll (angles.hpp quaternion_to_ypr).
-//  - Inclinometer 3D: tilt X, Y, Z are the rotations about the sensor's x, y, z axes, so
-//    roll = tilt X, pitch = tilt Y, yaw = tilt Z (degrees unless the field's unit is radians, after the
-//    unit exponent). Windows names them pitch/roll/yaw for its y-forward device frame; a device that
-//    follows that naming is described by `tilt_axes: windows` (roll = tilt Y, pitch = tilt X).
+// Angles → SiteSample.ypr (Z-Y'-X'' intrinsic, radians): read_hid_orientation() (imupose/sensors/
+// hid_orientation.hpp) from the representation the descriptor offers, quaternion before rotation matrix
+// before tilt; `quaternion_order: wxyz` and `tilt_axes: windows` adapt it to firmware conventions.
 #pragma once
 
 #include <array>
@@ -38,6 +35,7 @@
 #include <vector>
 
 #include "imupose/sensors/hid_descriptor.hpp"
+#include "imupose/sensors/hid_orientation.hpp"
 #include "imupose/sensors/hub_report.hpp"
 #include "sensors/clock.hpp"
 #include "sensors/hid/hid_devices.hpp"
@@ -114,6 +112,7 @@ class HidSource final : public SensorSource {
   bool was_lost_ = false;
   HidOpenInfo info_;
   HidDescriptor descriptor_;
+  HidOrientationOptions orientation_options_;
   HubDecoder hub_decoder_;
   HubReport hub_report_;
   SourceCounters counters_;
