@@ -19,11 +19,15 @@ add_executable(poseserver_hid_fake poseserver_hid_fake.cpp)
 target_link_libraries(poseserver_hid_fake PRIVATE imupose::hid_fake imupose::server)
 imupose_test_target(poseserver_hid_fake)
 
+# HID Sensor devices run through the production poseserver with the fake hidapi preloaded in place of
+# libhidapi-hidraw, its poses checked against posepredict.
 add_executable(test_e2e_hid test_e2e_hid.cpp)
-target_link_libraries(test_e2e_hid PRIVATE imupose::server GTest::gtest GTest::gtest_main)
-target_compile_definitions(test_e2e_hid PRIVATE POSESERVER_HID_FAKE="$<TARGET_FILE:poseserver_hid_fake>")
+target_link_libraries(test_e2e_hid PRIVATE imupose::server imupose::io GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_e2e_hid PRIVATE POSESERVER_HID_FAKE="$<TARGET_FILE:poseserver_hid_fake>"
+                           POSESERVER="$<TARGET_FILE:poseserver>" POSEPREDICT="$<TARGET_FILE:posepredict>"
+                           FAKE_HIDAPI_PRELOAD="$<TARGET_FILE:imupose_fake_hidapi_preload>")
 imupose_test_target(test_e2e_hid)
-add_dependencies(test_e2e_hid poseserver_hid_fake)
+add_dependencies(test_e2e_hid poseserver_hid_fake poseserver posepredict imupose_fake_hidapi_preload)
 add_test(NAME e2e_hid COMMAND "${PROJECT_SOURCE_DIR}/scripts/netns-run" "$<TARGET_FILE:test_e2e_hid>")
 set_tests_properties(e2e_hid PROPERTIES LABELS "e2e" TIMEOUT 90)
 

@@ -5,6 +5,13 @@
 // Checks: every scripted report becomes one frame whose angles and sample times are the report's;
 // every pose equals the offline estimator's output for its frame, with the fake estimator and with a
 // real model file (GP per activity + SVM, imupose::Estimator offline); SIGTERM ends the daemon (exit 0).
+//
+// HID Sensor devices of every accepted kind (quaternion Array and Variable, rotation matrix, tilt-only
+// Device Orientation, Inclinometer 3D; descriptors after the HID Sensors Usages samples) run through
+// the production poseserver binary, which links libhidapi-hidraw dynamically, with the fake hidapi
+// preloaded in its place (LD_PRELOAD): `--list-devices` names the representation each one is read
+// from, and every pose equals posepredict's output, bit for bit, on the features of the published
+// (decoded) sensor frames.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -15,17 +22,24 @@
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "imupose/core/angles.hpp"
 #include "imupose/learn/estimator.hpp"
 #include "imupose/sensors/hub_report.hpp"
+#include "io/csv_table.hpp"
 #include "support/hid_daemon_support.hpp"
+#include "support/hid_sensor_examples.hpp"
 #include "support/test_model.hpp"
 
 #ifndef POSESERVER_HID_FAKE
 #error "POSESERVER_HID_FAKE (path of the poseserver_hid_fake executable) must be defined"
+#endif
+#if !defined(POSESERVER) || !defined(POSEPREDICT) || !defined(FAKE_HIDAPI_PRELOAD)
+#error \
+    "POSESERVER, POSEPREDICT and FAKE_HIDAPI_PRELOAD (the production binaries, the fake hidapi .so) must be defined"
 #endif
 
 namespace {
@@ -108,22 +122,31 @@ class HidEndToEnd : public ::testing::Test {
       execl(POSESERVER_HID_FAKE, POSESERVER_HID_FAKE, "--config", cfg.c_str(), static_cast<char*>(nullptr));
       _exit(127);
     }
-    // Bounded wait for the scripted stream (1.2 s at 250 reports/s), not a timing assertion.
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-    bool exited = false;
-    while (got_.poses.size() < static_cast<std::size_t>(kReports) &&
-           std::chrono::steady_clock::now() < deadline) {
+    collect_then_stop(lcm, child, static_cast<std::size_t>(kReports));
+  }
+
+  /// Collects what the daemon `child` publishes until `want` poses came (or none for a second after the
+  /// first: a bounded wait for the scripted stream, not a timing assertion), then SIGTERMs it: exit 0.
+  void collect_then_stop(lcm::LCM& lcm, pid_t child, std::size_t want) {
+    auto last = std::chrono::steady_clock::now();
+    const auto deadline = last + std::chrono::seconds(30);
+    std::size_t seen = 0;
+    while (got_.poses.size() < want && std::chrono::steady_clock::now() < deadline) {
       lcm.handleTimeout(100);
+      if (got_.poses.size() != seen) {
+        seen = got_.poses.size();
+        last = std::chrono::steady_clock::now();
+      } else if (seen > 0 && std::chrono::steady_clock::now() - last > std::chrono::seconds(1)) {
+        break;
+      }
       int status = 0;
       if (waitpid(child, &status, WNOHANG) == child) {
-        exited = true;
         ADD_FAILURE() << "poseserver exited early, status " << status;
-        break;
+        return;
       }
     }
     while (lcm.handleTimeout(200) > 0) {
     }
-    if (exited) return;
     kill(child, SIGTERM);
     int status = 0;
     ASSERT_EQ(waitpid(child, &status, 0), child);
@@ -203,6 +226,228 @@ TEST_F(HidEndToEnd, RealModelPosesEqualOfflineEstimator) {
     ASSERT_EQ(p.window_class, offline.window_class());
   }
   print_latency("real model (2 GPs, M=120, + SVM)");
+}
+
+// ---- HID Sensor devices of every accepted kind, production poseserver with the fake preloaded ----
+
+namespace ex = test::hid_examples;
+
+/// One scripted HID Sensor device: its descriptor and how a test orientation becomes its report values.
+struct SensorKind {
+  std::string name;  ///< also the site name and the serial number
+  std::vector<std::uint8_t> descriptor;
+  std::uint8_t report_id;
+  std::string listed;  ///< what --list-devices must say about it
+  double tolerance;    ///< decoded angle vs the scripted orientation (rad): the wire format's resolution
+  std::vector<std::int16_t> (*values)(const Eigen::Vector3d& ypr);
+};
+
+std::int16_t fixed(double v, int exponent) {
+  return static_cast<std::int16_t>(std::lround(v * std::pow(10.0, -exponent)));
+}
+std::vector<std::int16_t> quaternion_values(const Eigen::Vector3d& t, int exponent) {
+  const Eigen::Quaterniond q = ypr_to_quaternion(t(0), t(1), t(2));
+  return {fixed(q.x(), exponent), fixed(q.y(), exponent), fixed(q.z(), exponent), fixed(q.w(), exponent)};
+}
+std::vector<std::int16_t> matrix_values(const Eigen::Vector3d& t, int exponent) {
+  const Eigen::Matrix3d r = ypr_to_quaternion(t(0), t(1), t(2)).toRotationMatrix();
+  std::vector<std::int16_t> v;
+  for (int k = 0; k < 9; ++k) v.push_back(fixed(r(k / 3, k % 3), exponent));  // row-major
+  return v;
+}
+std::vector<std::int16_t> tilt_values(const Eigen::Vector3d& t) {  // X = roll, Y = pitch, Z = yaw, 10^-2°
+  return {fixed(rad_to_deg(t(2)), -2), fixed(rad_to_deg(t(1)), -2), fixed(rad_to_deg(t(0)), -2)};
+}
+
+std::vector<SensorKind> every_sensor_kind() {
+  return {
+      {"quat_var", ex::device_orientation_quaternion_variable(5), 5,
+       "sensor_index 0: Device Orientation (0x20:0x008A), reads the quaternion (input report 5, 12 bytes)",
+       1e-3, [](const Eigen::Vector3d& t) { return quaternion_values(t, -4); }},
+      {"matrix", ex::device_orientation_matrix_only(2, ex::kArray), 2,
+       "sensor_index 0: Device Orientation (0x20:0x008A), reads the rotation matrix (input report 2, 22 "
+       "bytes)",
+       0.03, [](const Eigen::Vector3d& t) { return matrix_values(t, -2); }},
+      {"tilt_do", ex::tilt_sensor(ex::kDeviceOrientation, 3, ex::kVariable), 3,
+       "sensor_index 0: Device Orientation (0x20:0x008A), reads the tilt (input report 3, 10 bytes)", 1e-3,
+       tilt_values},
+      {"incl", ex::inclinometer_sample(), 0,
+       "sensor_index 0: Inclinometer 3D (0x20:0x0086), reads the tilt (input report 0, 9 bytes)", 1e-3,
+       tilt_values},
+      // The published sample, quaternion Data,Array,Abs at 10^-2 (and its matrix at 10^-1, not read).
+      {"quat_array", ex::device_orientation_sample(), 0,
+       "sensor_index 0: Device Orientation (0x20:0x008A), reads the quaternion (input report 0, 29 bytes)",
+       0.03,
+       [](const Eigen::Vector3d& t) {
+         auto v = quaternion_values(t, -2);
+         const auto m = matrix_values(t, -1);
+         v.insert(v.end(), m.begin(), m.end());
+         return v;
+       }},
+  };
+}
+
+class HidSensorKindsEndToEnd : public HidEndToEnd {
+ protected:
+  static constexpr int kSensorReports = 300;
+
+  void write_script(const std::vector<SensorKind>& kinds) {
+    std::ofstream script(dir_ + "hid.script");
+    for (std::size_t k = 0; k < kinds.size(); ++k) {
+      const std::string path = "/dev/hidraw-e2e-" + kinds[k].name;
+      script << "device " << path << " 1209 010" << k << " " << kinds[k].name << " 0020 "
+             << (kinds[k].descriptor[3] == ex::kInclinometer3D ? "0086" : "008a") << " 0 "
+             << test::to_hex(kinds[k].descriptor) << "\n";
+      script << "rate " << path << " 200\n";
+      for (int i = 0; i < kSensorReports; ++i)
+        script << "input " << path << " "
+               << test::to_hex(ex::sample_input_report(kinds[k].report_id,
+                                                       kinds[k].values(test_motion(static_cast<int>(k), i))))
+               << "\n";
+    }
+  }
+
+  /// Runs the production poseserver with the fake hidapi preloaded; returns its exit status.
+  pid_t spawn_poseserver(const std::vector<std::string>& args, const std::string& stdout_file = "") {
+    const pid_t child = fork();
+    if (child != 0) return child;
+    setenv("IMUPOSE_FAKE_HID_SCRIPT", (dir_ + "hid.script").c_str(), 1);
+    setenv("LD_PRELOAD", FAKE_HIDAPI_PRELOAD, 1);
+    if (!stdout_file.empty()) {
+      if (freopen(stdout_file.c_str(), "w", stdout) == nullptr) _exit(126);
+    }
+    std::vector<char*> argv{const_cast<char*>(POSESERVER)};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(POSESERVER, argv.data());
+    _exit(127);
+  }
+
+  static std::string slurp(const std::string& file) {
+    std::ifstream in(file);
+    std::ostringstream text;
+    text << in.rdbuf();
+    return text.str();
+  }
+};
+
+TEST_F(HidSensorKindsEndToEnd, ProductionPoseserverListsAndRunsEveryKindLikePosepredict) {
+  const auto kinds = every_sensor_kind();
+  const int sites = static_cast<int>(kinds.size());
+  write_script(kinds);
+
+  // --list-devices: each node with the representation poseserver reads from it.
+  {
+    const pid_t child = spawn_poseserver({"--list-devices"}, dir_ + "list.txt");
+    int status = 0;
+    ASSERT_EQ(waitpid(child, &status, 0), child);
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
+    const std::string listing = slurp(dir_ + "list.txt");
+    EXPECT_NE(listing.find(std::to_string(kinds.size()) + " HID interfaces:"), std::string::npos) << listing;
+    for (const auto& k : kinds) {
+      const auto at = listing.find("/dev/hidraw-e2e-" + k.name + " ");
+      ASSERT_NE(at, std::string::npos) << listing;
+      const auto next = listing.find("\n  /dev/", at + 1);
+      EXPECT_NE(listing.substr(at, next - at).find("descriptor: " + k.listed + "\n"), std::string::npos)
+          << k.name << ":\n"
+          << listing;
+    }
+  }
+
+  // A real model for the five sites (gravity features, 2 activities + SVM), trained on the same motion.
+  std::vector<Eigen::MatrixX3d> tracks(static_cast<std::size_t>(sites), Eigen::MatrixX3d(kSensorReports, 3));
+  e2e::TestModelSpec spec;
+  for (int s = 0; s < sites; ++s) {
+    spec.sites.push_back(kinds[static_cast<std::size_t>(s)].name);
+    for (int i = 0; i < kSensorReports; ++i)
+      tracks[static_cast<std::size_t>(s)].row(i) = test_motion(s, i).transpose();
+  }
+  spec.frames_per_activity = 120;
+  save_model(e2e::make_test_model(tracks, spec), dir_ + "model.imp");
+
+  // The master site's device is configured (so opened and paced) last: the others have samples first.
+  std::ofstream cfg(dir_ + "server.yaml");
+  cfg << "model: model.imp\nsites: [";
+  for (int s = 0; s < sites; ++s) cfg << (s == 0 ? "" : ", ") << spec.sites[static_cast<std::size_t>(s)];
+  cfg << "]\nsensors:\n";
+  for (const auto& k : kinds)
+    cfg << "  - { type: hid, site: " << k.name << ", vid: 0x1209, serial: \"" << k.name
+        << "\", report_interval_ms: 5 }\n";
+  cfg << "output: { trigger: master, master_site: " << kinds.back().name << " }\n"
+      << "lcm: { url: \"udpm://239.255.76.67:7667?ttl=0\" }\n";
+  cfg.close();
+
+  lcm::LCM lcm("udpm://239.255.76.67:7667?ttl=0");
+  ASSERT_TRUE(lcm.good());
+  got_.subscribe(lcm);
+  const pid_t child = spawn_poseserver({"--config", dir_ + "server.yaml"});
+  ASSERT_GT(child, 0);
+  collect_then_stop(lcm, child, static_cast<std::size_t>(kSensorReports));
+  // Before all five devices have a sample no frame is usable; after that, one pose per master report.
+  ASSERT_GE(got_.poses.size(), static_cast<std::size_t>(kSensorReports - 20));
+  ASSERT_EQ(got_.poses.size(), got_.frames.size());
+
+  // Decoded angles: the master site's frame k is its report (kSensorReports - poses + k); the others
+  // are within a few reports of it (independent pacing), each to its wire format's resolution.
+  const std::size_t offset = static_cast<std::size_t>(kSensorReports) - got_.poses.size();
+  for (std::size_t k = 0; k < got_.frames.size(); ++k) {
+    ASSERT_EQ(got_.poses[k].seq, static_cast<std::int64_t>(k))
+        << "a pose was lost: the window state would differ";
+    ASSERT_EQ(got_.frames[k].seq, got_.poses[k].seq);
+    const Eigen::Matrix3Xd ypr = test::frame_ypr(got_.frames[k]);
+    for (int s = 0; s < sites; ++s) {
+      double best = 1e9;
+      const int centre = static_cast<int>(k + offset);
+      for (int i = std::max(0, centre - 8); i <= std::min(kSensorReports - 1, centre + 8); ++i)
+        best = std::min(best, (ypr.col(s) - test_motion(s, i)).cwiseAbs().maxCoeff());
+      ASSERT_LT(best, kinds[static_cast<std::size_t>(s)].tolerance)
+          << kinds[static_cast<std::size_t>(s)].name << " frame " << k;
+    }
+    const Eigen::Vector3d master = ypr.col(sites - 1) - test_motion(sites - 1, static_cast<int>(k + offset));
+    ASSERT_LT(master.cwiseAbs().maxCoeff(), kinds.back().tolerance) << "master frame " << k;
+  }
+
+  // posepredict on the features of the published frames (written so that they parse back exactly).
+  const SensorFeatures features(spec.rep, sites);
+  Eigen::VectorXd x(features.dimension());
+  std::vector<std::string> header;
+  for (const auto& n : feature_names(spec.sites, spec.rep)) header.push_back("x:" + n);
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& f : got_.frames) {
+    features.compute(test::frame_ypr(f), x);
+    std::vector<std::string> row;
+    for (Eigen::Index j = 0; j < x.size(); ++j) row.push_back(io::format_double(x(j)));
+    rows.push_back(std::move(row));
+  }
+  io::write_csv_atomic(dir_ + "frames.csv", header, rows);
+  const std::string cmd = std::string(POSEPREDICT) + " --model " + dir_ + "model.imp --csv " + dir_ +
+                          "frames.csv --out " + dir_ + "predicted.csv --variance";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const io::CsvTable predicted = io::read_csv(dir_ + "predicted.csv");
+  ASSERT_EQ(predicted.rows.size(), got_.poses.size());
+  const int var_col = predicted.column("var");
+  const int class_col = predicted.column("class");
+  ASSERT_GE(var_col, 0);
+  ASSERT_GE(class_col, 0);
+  for (std::size_t k = 0; k < got_.poses.size(); ++k) {
+    const auto& p = got_.poses[k];
+    ASSERT_EQ(p.num_joints, 35);
+    for (int j = 0; j < 35; ++j) {
+      const int col = predicted.column("y:joint" + std::to_string(j) + ".rx");
+      ASSERT_GE(col, 0);
+      ASSERT_EQ(p.joint_angles[static_cast<std::size_t>(j)],
+                std::strtod(predicted.rows[k][static_cast<std::size_t>(col)].c_str(), nullptr))
+          << "frame " << k << " joint " << j;
+    }
+    ASSERT_EQ(p.variance[0],
+              std::strtod(predicted.rows[k][static_cast<std::size_t>(var_col)].c_str(), nullptr))
+        << "frame " << k;
+    ASSERT_EQ("activity" + std::to_string(p.frame_class),
+              predicted.rows[k][static_cast<std::size_t>(class_col)])
+        << "frame " << k;
+  }
+  std::cout << "[note] " << got_.poses.size() << " poses from " << sites
+            << " HID Sensor devices equal posepredict bit for bit\n";
 }
 
 }  // namespace

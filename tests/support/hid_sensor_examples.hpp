@@ -177,7 +177,7 @@ inline void put16(Bytes& b, std::int16_t v) {
 
 /// An input report of these sensors: [id,] state = ready (1), event = data updated (3), the 16-bit
 /// values, accuracy = high (2).
-inline Bytes sample_input_report(std::uint8_t id, std::initializer_list<std::int16_t> values) {
+inline Bytes sample_input_report(std::uint8_t id, const std::vector<std::int16_t>& values) {
   Bytes b;
   if (id != 0) b.push_back(id);
   b.push_back(1);
