@@ -35,42 +35,45 @@ inline Bytes sensor_begin(std::uint8_t type, std::uint8_t report_id = 0) {
 
 /// The samples' feature report: connection type, reporting state, power state, sensor state (8-bit
 /// named arrays, Logical collections), report interval (32 bits, ms, exponent 0), change sensitivity
-/// (16 bits, exponent -2).
-inline Bytes sample_features() {
+/// (16 bits, exponent -2). Firmware that numbers its selectors from 1 has `selector_min` 1 (each named
+/// array's Logical range shifts with it); `interval_min` is the shortest report interval it accepts.
+inline Bytes sample_features(std::uint8_t selector_min = 0, std::uint8_t interval_min = 0) {
+  const auto lo = selector_min;
+  const auto hi = [&](int n) { return static_cast<std::uint8_t>(selector_min + n - 1); };
   return {
-      0x05, 0x20,                                            // Usage Page (Sensor)
-      0x0A, 0x09, 0x03,                                      // Usage (Sensor Connection Type)
-      0x15, 0x00, 0x25, 0x02, 0x75, 0x08, 0x95, 0x01,        // Logical 0..2, Size 8, Count 1
-      0xA1, 0x02,                                            // Collection (Logical)
-      0x0A, 0x30, 0x08, 0x0A, 0x31, 0x08, 0x0A, 0x32, 0x08,  // PC integrated, attached, external
-      0xB1, 0x00,                                            // Feature (Data,Arr,Abs)
-      0xC0,                                                  // End Collection
-      0x0A, 0x16, 0x03,                                      // Usage (Reporting State)
-      0x15, 0x00, 0x25, 0x05, 0x75, 0x08, 0x95, 0x01,        // Logical 0..5
-      0xA1, 0x02,                                            // Collection (Logical)
-      0x0A, 0x40, 0x08, 0x0A, 0x41, 0x08, 0x0A, 0x42, 0x08,  // no events, all events, threshold
-      0x0A, 0x43, 0x08, 0x0A, 0x44, 0x08, 0x0A, 0x45, 0x08,  // ... wake variants
-      0xB1, 0x00, 0xC0,                                      // Feature (Data,Arr,Abs), End Collection
-      0x0A, 0x19, 0x03,                                      // Usage (Power State)
-      0x15, 0x00, 0x25, 0x05, 0x75, 0x08, 0x95, 0x01,        // Logical 0..5
-      0xA1, 0x02,                                            // Collection (Logical)
-      0x0A, 0x50, 0x08, 0x0A, 0x51, 0x08, 0x0A, 0x52, 0x08,  // undefined, D0 full power, D1
-      0x0A, 0x53, 0x08, 0x0A, 0x54, 0x08, 0x0A, 0x55, 0x08,  // D2, D3, D4 power off
-      0xB1, 0x00, 0xC0,                                      // Feature (Data,Arr,Abs), End Collection
-      0x0A, 0x01, 0x02,                                      // Usage (Sensor State)
-      0x15, 0x00, 0x25, 0x06, 0x75, 0x08, 0x95, 0x01,        // Logical 0..6
-      0xA1, 0x02,                                            // Collection (Logical)
-      0x0A, 0x00, 0x08, 0x0A, 0x01, 0x08, 0x0A, 0x02, 0x08, 0x0A, 0x03, 0x08,  // unknown .. no data
-      0x0A, 0x04, 0x08, 0x0A, 0x05, 0x08, 0x0A, 0x06, 0x08,                    // .. error
-      0xB1, 0x00, 0xC0,                                                        // Feature, End Collection
-      0x0A, 0x0E, 0x03,                                                        // Usage (Report Interval)
-      0x15, 0x00, 0x27, 0xFF, 0xFF, 0xFF, 0xFF,                                // Logical 0..0xFFFFFFFF
-      0x75, 0x20, 0x95, 0x01, 0x55, 0x00,  // Size 32, Count 1, Unit Exponent 0
-      0xB1, 0x02,                          // Feature (Data,Var,Abs)
-      0x0A, 0x0F, 0x03,                    // Usage (Change Sensitivity Absolute)
-      0x15, 0x00, 0x26, 0xFF, 0xFF,        // Logical 0..65535
-      0x75, 0x10, 0x95, 0x01, 0x55, 0x0E,  // Size 16, Count 1, Unit Exponent -2
-      0xB1, 0x02,                          // Feature (Data,Var,Abs)
+      0x05, 0x20,                                                     // Usage Page (Sensor)
+      0x0A, 0x09,         0x03,                                       // Usage (Sensor Connection Type)
+      0x15, lo,           0x25, hi(3), 0x75, 0x08, 0x95, 0x01,        // Logical lo..lo+2, Size 8, Count 1
+      0xA1, 0x02,                                                     // Collection (Logical)
+      0x0A, 0x30,         0x08, 0x0A,  0x31, 0x08, 0x0A, 0x32, 0x08,  // PC integrated, attached, external
+      0xB1, 0x00,                                                     // Feature (Data,Arr,Abs)
+      0xC0,                                                           // End Collection
+      0x0A, 0x16,         0x03,                                       // Usage (Reporting State)
+      0x15, lo,           0x25, hi(6), 0x75, 0x08, 0x95, 0x01,        // Logical lo..lo+5
+      0xA1, 0x02,                                                     // Collection (Logical)
+      0x0A, 0x40,         0x08, 0x0A,  0x41, 0x08, 0x0A, 0x42, 0x08,  // no events, all events, threshold
+      0x0A, 0x43,         0x08, 0x0A,  0x44, 0x08, 0x0A, 0x45, 0x08,  // ... wake variants
+      0xB1, 0x00,         0xC0,                                 // Feature (Data,Arr,Abs), End Collection
+      0x0A, 0x19,         0x03,                                 // Usage (Power State)
+      0x15, lo,           0x25, hi(6), 0x75, 0x08, 0x95, 0x01,  // Logical lo..lo+5
+      0xA1, 0x02,                                               // Collection (Logical)
+      0x0A, 0x50,         0x08, 0x0A,  0x51, 0x08, 0x0A, 0x52, 0x08,  // undefined, D0 full power, D1
+      0x0A, 0x53,         0x08, 0x0A,  0x54, 0x08, 0x0A, 0x55, 0x08,  // D2, D3, D4 power off
+      0xB1, 0x00,         0xC0,                                 // Feature (Data,Arr,Abs), End Collection
+      0x0A, 0x01,         0x02,                                 // Usage (Sensor State)
+      0x15, lo,           0x25, hi(7), 0x75, 0x08, 0x95, 0x01,  // Logical lo..lo+6
+      0xA1, 0x02,                                               // Collection (Logical)
+      0x0A, 0x00,         0x08, 0x0A,  0x01, 0x08, 0x0A, 0x02, 0x08, 0x0A, 0x03, 0x08,  // unknown .. no data
+      0x0A, 0x04,         0x08, 0x0A,  0x05, 0x08, 0x0A, 0x06, 0x08,                    // .. error
+      0xB1, 0x00,         0xC0,                           // Feature, End Collection
+      0x0A, 0x0E,         0x03,                           // Usage (Report Interval)
+      0x15, interval_min, 0x27, 0xFF,  0xFF, 0xFF, 0xFF,  // Logical interval_min..0xFFFFFFFF
+      0x75, 0x20,         0x95, 0x01,  0x55, 0x00,        // Size 32, Count 1, Unit Exponent 0
+      0xB1, 0x02,                                         // Feature (Data,Var,Abs)
+      0x0A, 0x0F,         0x03,                           // Usage (Change Sensitivity Absolute)
+      0x15, 0x00,         0x26, 0xFF,  0xFF,              // Logical 0..65535
+      0x75, 0x10,         0x95, 0x01,  0x55, 0x0E,        // Size 16, Count 1, Unit Exponent -2
+      0xB1, 0x02,                                         // Feature (Data,Var,Abs)
   };
 }
 /// Feature data bytes of sample_features(): 4 selectors + interval (4) + sensitivity (2).

@@ -382,6 +382,29 @@ TEST_F(HidSourceTest, RefusalNamesWhatTheOrientationCollectionLacks) {
   EXPECT_EQ(fake_hid::open_count("/dev/hidraw9"), 0);
 }
 
+TEST_F(HidSourceTest, OneBasedSelectorsAndIntervalClampedToTheDeviceMinimum) {
+  // Selectors numbered from Logical Minimum 1; report interval accepted from 10 ms up.
+  namespace ex = test::hid_examples;
+  const char* path = "/dev/hidraw11";
+  fake_hid::add_device(device(path, 0x000B, L"ONE", 0x20, 0x8A,
+                              ex::cat({ex::sensor_begin(ex::kDeviceOrientation, 6),
+                                       ex::sample_features(1, 10),
+                                       ex::sample_input_state_and_event(),
+                                       ex::data_field_16(ex::kQuaternion, 4, 0x0C, ex::kVariable),
+                                       {0xC0}})));
+  HidSourceConfig c = config();
+  c.selector.serial_number = "ONE";
+  c.report_interval_ms = 2;
+  HidSource s(c);
+  s.open();
+  EXPECT_EQ(s.open_info().sensor.report_all.value, 2);  // "all events" is the 2nd enumerator: 1 + 1
+  EXPECT_EQ(s.open_info().sensor.power_full.value, 2);  // D0 likewise
+  const auto sent = fake_hid::sent_feature_reports(path);
+  ASSERT_EQ(sent.size(), 1U);
+  // id 6, connection type, reporting state 2, power state 2, sensor state, interval 10 (not 2), sensitivity.
+  EXPECT_EQ(sent[0], (std::vector<std::uint8_t>{6, 0, 2, 2, 0, 10, 0, 0, 0, 0, 0}));
+}
+
 TEST_F(HidSourceTest, PublishedArrayQuaternionSampleStreamsAndIsConfigured) {
   // The HID Sensors Usages Device Orientation sample (no report ids, quaternion Data,Array,Abs).
   namespace ex = test::hid_examples;
