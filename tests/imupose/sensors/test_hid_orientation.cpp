@@ -19,6 +19,7 @@ namespace {
 
 namespace ex = test::hid_examples;
 using Rep = HidSensorLayout::Representation;
+using Bytes = std::vector<std::uint8_t>;
 
 constexpr double kHalfAngleRotation = 1.2870022175865685;  // 2 atan2(0.6, 0.8)
 constexpr double kMatrixRotation = 0.6435011087932844;     // atan2(0.6, 0.8)
@@ -140,6 +141,30 @@ TEST(HidOrientation, TiltOnlyDeviceOrientationAndInclinometerArrayAndVariable) {
     const auto report = ex::sample_input_report(c.id, {1000, -2000, 3000});
     expect_ypr(decode(s, report, c.id), deg_to_rad(30.0), deg_to_rad(-20.0), deg_to_rad(10.0));
     expect_ypr(decode(s, report, c.id, {false, true}), deg_to_rad(30.0), deg_to_rad(10.0), deg_to_rad(-20.0));
+  }
+}
+
+TEST(HidOrientation, TiltAsOneFieldListingThreeUsagesArrayAndVariable) {
+  // Usage (Tilt X), Usage (Tilt Y), Usage (Tilt Z), Report Count 3: element k takes the k-th usage.
+  for (const std::uint8_t flags : {ex::kArray, ex::kVariable}) {
+    SCOPED_TRACE(flags == ex::kArray ? "Array" : "Variable");
+    const auto descriptor =
+        ex::cat({ex::sensor_begin(ex::kInclinometer3D, 4),
+                 ex::sample_input_state_and_event(),
+                 {0x0A, 0x7F, 0x04, 0x0A, 0x80, 0x04, 0x0A, 0x81, 0x04, 0x16, 0x01, 0x80, 0x26,
+                  0xFF, 0x7F, 0x75, 0x10, 0x95, 0x03, 0x55, 0x0F, 0x65, 0x12, 0x81, flags},  // exponent -1,
+                                                                                             // Unit (radians)
+                 {0xC0}});
+    const HidSensorLayout s = only_sensor(descriptor);
+    EXPECT_EQ(s.representation, Rep::kTilt);
+    EXPECT_EQ(s.tilt[1].bit_offset, s.tilt[0].bit_offset + 16U);
+    EXPECT_EQ(s.tilt[2].bit_offset, s.tilt[0].bit_offset + 32U);
+    // Radians at 10^-1: X = 0.5 → roll, Y = -0.3 → pitch, Z = 1.2 → yaw.
+    Bytes report{4, 1, 3};
+    ex::put16(report, 5);
+    ex::put16(report, -3);
+    ex::put16(report, 12);
+    expect_ypr(decode(s, report, 4), 1.2, -0.3, 0.5);
   }
 }
 
