@@ -50,6 +50,9 @@ constexpr std::uint32_t hid_usage(std::uint16_t page, std::uint16_t id) noexcept
   return (static_cast<std::uint32_t>(page) << 16U) | id;
 }
 
+/// "0x20:0x0483": an extended usage as page:id, the way messages and listings name usages.
+std::string hid_usage_text(std::uint32_t usage);
+
 /// Main-item data bits of Input/Output/Feature items (HID 1.11 §6.2.2.5).
 namespace hid_flags {
 inline constexpr std::uint32_t kConstant = 1U << 0U;  ///< else Data

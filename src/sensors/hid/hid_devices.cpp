@@ -205,10 +205,11 @@ std::vector<std::string> describe_hid_descriptor(const std::vector<std::uint8_t>
   const HidOrientationSearch search = search_hid_orientation_sensors(d);
   for (std::size_t i = 0; i < search.sensors.size(); ++i) {
     const HidSensorLayout& s = search.sensors[i];
-    lines.push_back("sensor_index " + std::to_string(i) + ": " + to_string(s.kind) +
-                    " (0x20:" + (s.kind == HidSensorLayout::Kind::kInclinometer3D ? "0x0086" : "0x008A") +
-                    "), reads the " + to_string(s.representation) + " (input report " +
-                    std::to_string(s.input_report_id) + ", " + std::to_string(s.input_wire_size) + " bytes)");
+    const std::uint32_t usage = d.collections()[static_cast<std::size_t>(s.collection)].usage;
+    lines.push_back("sensor_index " + std::to_string(i) + ": " + to_string(s.kind) + " (" +
+                    hid_usage_text(usage) + "), reads the " + to_string(s.representation) +
+                    " (input report " + std::to_string(s.input_report_id) + ", " +
+                    std::to_string(s.input_wire_size) + " bytes)");
   }
   for (const auto& r : search.refusals) lines.push_back("not usable: " + r);
   if (lines.empty()) lines.emplace_back("no orientation sensor collection");

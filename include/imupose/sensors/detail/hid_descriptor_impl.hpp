@@ -416,14 +416,13 @@ inline HidPropertyWrite hid_selector_write(const HidDescriptor& d, std::uint32_t
 }
 }  // namespace detail
 
-namespace detail {
-
-/// "0x20:0x0483": an extended usage as page:id, the way the messages name usages.
 inline std::string hid_usage_text(std::uint32_t usage) {
   char buf[24];
   std::snprintf(buf, sizeof buf, "0x%02X:0x%04X", usage >> 16U, usage & 0xFFFFU);
   return buf;
 }
+
+namespace detail {
 
 /// One orientation data field poseserver reads: its usage, its name in messages, how many values.
 struct HidOrientationUsage {
@@ -568,7 +567,7 @@ inline HidOrientationSearch search_hid_orientation_sensors(const HidDescriptor& 
                                               : HidSensorLayout::Kind::kDeviceOrientation;
     const std::string problem = detail::hid_locate_orientation(d, c, s);
     if (!problem.empty()) {
-      result.refusals.push_back(std::string(to_string(s.kind)) + " collection (" + detail::hid_usage_text(u) +
+      result.refusals.push_back(std::string(to_string(s.kind)) + " collection (" + hid_usage_text(u) +
                                 ") at descriptor byte " + std::to_string(cols[ci].offset) + ": " + problem);
       continue;
     }
