@@ -1,5 +1,6 @@
 // HID input latency per report (target: parse + frame ≤ 5 µs per HID report):
-//  - SensorReport*: locate-free hot path of a HID Sensor report (bit fields → unit exponent → ypr)
+//  - SensorReport*: read_hid_orientation(), the hot path of a HID Sensor report (bit fields → unit
+//    exponent → ypr), per representation: tilt, quaternion, rotation matrix
 //  - HubReport: CRC check + decode + 4 × quaternion → ypr
 //  - HidSource*: a whole HidSource::read_available() over the fake hidapi (includes the fake's mutex
 //    and queue, so it is an upper bound of what the real hidraw path adds besides the read syscall)
@@ -12,8 +13,10 @@
 #include "fakes/hid_descriptor_builder.hpp"
 #include "imupose/core/angles.hpp"
 #include "imupose/sensors/hid_descriptor.hpp"
+#include "imupose/sensors/hid_orientation.hpp"
 #include "imupose/sensors/hub_report.hpp"
 #include "sensors/hid/hid_source.hpp"
+#include "support/hid_sensor_examples.hpp"
 
 namespace {
 
@@ -33,10 +36,9 @@ void BM_SensorReportInclinometer(benchmark::State& state) {
       locate_hid_orientation_sensors(HidDescriptor::parse(fake_hid::inclinometer_3d_descriptor(1, -2)));
   const HidSensorLayout& s = sensors.at(0);
   const std::uint8_t report[] = {1, 2, 1, 0xE8, 0x03, 0x30, 0xF8, 0xB8, 0x0B};
+  Eigen::Vector3d ypr;
   for (auto _ : state) {
-    double t[3];
-    for (int k = 0; k < 3; ++k) s.tilt[k].read(report + 1, sizeof report - 1, t[k]);
-    Eigen::Vector3d ypr(wrap_angle(deg_to_rad(t[2])), deg_to_rad(t[1]), wrap_angle(deg_to_rad(t[0])));
+    benchmark::DoNotOptimize(read_hid_orientation(s, report + 1, sizeof report - 1, {}, ypr));
     benchmark::DoNotOptimize(ypr);
   }
 }
@@ -47,14 +49,27 @@ void BM_SensorReportQuaternion(benchmark::State& state) {
       locate_hid_orientation_sensors(HidDescriptor::parse(fake_hid::device_orientation_descriptor(2, -4)));
   const HidSensorLayout& s = sensors.at(0);
   const std::uint8_t report[] = {2, 2, 1, 0x10, 0x05, 0x20, 0xF0, 0x30, 0x02, 0x00, 0x20};
+  Eigen::Vector3d ypr;
   for (auto _ : state) {
-    double q[4];
-    for (int k = 0; k < 4; ++k) s.quaternion[k].read(report + 1, sizeof report - 1, q[k]);
-    Eigen::Vector3d ypr = quaternion_to_ypr(Eigen::Quaterniond(q[3], q[0], q[1], q[2]));
+    benchmark::DoNotOptimize(read_hid_orientation(s, report + 1, sizeof report - 1, {}, ypr));
     benchmark::DoNotOptimize(ypr);
   }
 }
 BENCHMARK(BM_SensorReportQuaternion);
+
+void BM_SensorReportRotationMatrix(benchmark::State& state) {
+  namespace ex = test::hid_examples;
+  const auto sensors =
+      locate_hid_orientation_sensors(HidDescriptor::parse(ex::device_orientation_matrix_only(2, ex::kArray)));
+  const HidSensorLayout& s = sensors.at(0);
+  const auto report = ex::sample_input_report(2, {80, -60, 0, 60, 80, 0, 0, 0, 100});
+  Eigen::Vector3d ypr;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(read_hid_orientation(s, report.data() + 1, report.size() - 1, {}, ypr));
+    benchmark::DoNotOptimize(ypr);
+  }
+}
+BENCHMARK(BM_SensorReportRotationMatrix);
 
 void BM_HubReport4Sites(benchmark::State& state) {
   HubReport r;
