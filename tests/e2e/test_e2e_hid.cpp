@@ -296,8 +296,8 @@ class HidSensorKindsEndToEnd : public HidEndToEnd {
     for (std::size_t k = 0; k < kinds.size(); ++k) {
       const std::string path = "/dev/hidraw-e2e-" + kinds[k].name;
       script << "device " << path << " 1209 010" << k << " " << kinds[k].name << " 0020 "
-             << (kinds[k].descriptor[3] == ex::kInclinometer3D ? "0086" : "008a") << " 0 "
-             << test::to_hex(kinds[k].descriptor) << "\n";
+             << (kinds[k].descriptor[3] == ex::kInclinometer3D ? "0086" : "008a")  // sensor_begin()'s type
+             << " 0 " << test::to_hex(kinds[k].descriptor) << "\n";
       script << "rate " << path << " 200\n";
       for (int i = 0; i < kSensorReports; ++i)
         script << "input " << path << " "
@@ -307,7 +307,8 @@ class HidSensorKindsEndToEnd : public HidEndToEnd {
     }
   }
 
-  /// Runs the production poseserver with the fake hidapi preloaded; returns its exit status.
+  /// Starts the production poseserver with the fake hidapi preloaded (stdout to `stdout_file` if given);
+  /// returns its pid.
   pid_t spawn_poseserver(const std::vector<std::string>& args, const std::string& stdout_file = "") {
     const pid_t child = fork();
     if (child != 0) return child;
