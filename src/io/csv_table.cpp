@@ -10,6 +10,7 @@
 
 #include "imupose/core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "io/message_text.hpp"
 
 namespace imupose::io {
 namespace {
@@ -79,7 +80,7 @@ CsvTable parse_csv(const std::string& text, const std::string& path) {
         if (cells[c].empty())
           throw FormatError(where(path, line_no) + ": header column " + std::to_string(c + 1) + " is empty");
         if (!seen.insert(cells[c]).second)
-          throw FormatError(where(path, line_no) + ": duplicate column name '" + cells[c] + "'");
+          throw FormatError(where(path, line_no) + ": duplicate column name '" + excerpt(cells[c]) + "'");
       }
       table.header = std::move(cells);
       continue;
@@ -137,8 +138,8 @@ TabularData to_tabular(const CsvTable& table, bool require_targets) {
     const auto res = std::from_chars(first, last, v);
     if (cell.empty() || res.ec != std::errc() || res.ptr != last || !std::isfinite(v))
       throw FormatError(where(table.path, table.line_numbers[r]) + ": column " + std::to_string(c + 1) +
-                        " ('" + table.header[static_cast<std::size_t>(c)] +
-                        "'): expected a finite number, found '" + cell + "'");
+                        " ('" + excerpt(table.header[static_cast<std::size_t>(c)]) +
+                        "'): expected a finite number, found '" + excerpt(cell) + "'");
     return v;
   };
   for (std::size_t r = 0; r < table.rows.size(); ++r) {
@@ -158,6 +159,35 @@ TabularData to_tabular(const CsvTable& table, bool require_targets) {
   return data;
 }
 
+namespace {
+
+bool ends_with(const std::string& s, std::string_view suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+// The sensor feature representation of a list of feature names ("gravity": <site>.gx/.gy/.gz,
+// "pitch_roll": <site>.pitch/.roll), or "" when it is neither.
+std::string representation_of(const std::vector<std::string>& names) {
+  bool gravity = !names.empty(), pitch_roll = !names.empty();
+  for (const auto& n : names) {
+    gravity = gravity && (ends_with(n, ".gx") || ends_with(n, ".gy") || ends_with(n, ".gz"));
+    pitch_roll = pitch_roll && (ends_with(n, ".pitch") || ends_with(n, ".roll"));
+  }
+  return gravity ? "gravity" : pitch_roll ? "pitch_roll" : "";
+}
+
+// When a file has the other sensor representation than the model, say which option makes a match.
+std::string representation_hint(const std::vector<std::string>& wanted,
+                                const std::vector<std::string>& present) {
+  const std::string want = representation_of(wanted), have = representation_of(present);
+  if (want.empty() || have.empty() || want == have) return "";
+  return "; the model takes " + want + " features and the file has " + have +
+         " features: make the file with posesynth --features " + want +
+         " (or train the model with --features " + have + ")";
+}
+
+}  // namespace
+
 Eigen::MatrixXd select_features(const TabularData& data, const std::vector<std::string>& names,
                                 const std::string& path) {
   std::vector<Eigen::Index> index;
@@ -169,7 +199,9 @@ Eigen::MatrixXd select_features(const TabularData& data, const std::vector<std::
     if (found < 0) missing += (missing.empty() ? "" : ", ") + std::string("x:") + name;
     index.push_back(found);
   }
-  if (!missing.empty()) throw FormatError(path + ":1: missing feature columns the model needs: " + missing);
+  if (!missing.empty())
+    throw FormatError(path + ":1: missing feature columns the model needs: " + missing +
+                      representation_hint(names, data.feature_names));
   Eigen::MatrixXd x(data.x.rows(), static_cast<Eigen::Index>(names.size()));
   for (std::size_t k = 0; k < index.size(); ++k) x.col(static_cast<Eigen::Index>(k)) = data.x.col(index[k]);
   return x;

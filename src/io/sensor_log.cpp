@@ -3,6 +3,7 @@
 #include "imupose/core/angles.hpp"
 #include "imupose/core/error.hpp"
 #include "io/atomic_file.hpp"
+#include "io/message_text.hpp"
 
 #include <cerrno>
 #include <charconv>
@@ -105,7 +106,7 @@ void SensorLogReader::read_header() {
       auto dup = [&](int& col) {
         if (col >= 0)
           throw FormatError(name_ + ":" + std::to_string(line_) + ":" + std::to_string(c + 1) +
-                            ": duplicate column '" + h + "'");
+                            ": duplicate column '" + excerpt(h) + "'");
         col = c;
       };
       if (h == "utime") {
@@ -134,7 +135,8 @@ void SensorLogReader::read_header() {
       if (col_angle_[a] < 0) missing += std::string(" ") + angle_names[a] + "_rad";
     if (!missing.empty())
       throw FormatError(name_ + ":" + std::to_string(line_) + ": sensor log header lacks column(s)" +
-                        missing + " (expected utime,site,yaw_rad,pitch_rad,roll_rad; found '" + t + "')");
+                        missing + " (expected utime,site,yaw_rad,pitch_rad,roll_rad; found '" + excerpt(t) +
+                        "')");
     return;
   }
   throw FormatError(name_ + ": empty sensor log (expected a header utime,site,yaw_rad,pitch_rad,roll_rad)");
@@ -157,12 +159,12 @@ bool SensorLogReader::next(SiteSample& sample) {
     const auto ru = std::from_chars(u.data(), u.data() + u.size(), utime);
     if (u.empty() || ru.ec != std::errc() || ru.ptr != u.data() + u.size())
       throw FormatError(at(col_utime_, "utime") + ": expected an integer number of microseconds, found '" +
-                        u + "'");
+                        excerpt(u) + "'");
     // site
     const std::string& name = cells[static_cast<std::size_t>(col_site_)];
     if (name.empty() || name.find_first_of(" \t") != std::string::npos)
-      throw FormatError(at(col_site_, "site") + ": expected a site name without blanks, found '" + name +
-                        "'");
+      throw FormatError(at(col_site_, "site") + ": expected a site name without blanks, found '" +
+                        excerpt(name) + "'");
     int site = -1;
     for (std::size_t i = 0; i < sites_.size(); ++i)
       if (sites_[i] == name) site = static_cast<int>(i);
@@ -173,7 +175,7 @@ bool SensorLogReader::next(SiteSample& sample) {
     }
     auto& last = last_utime_[static_cast<std::size_t>(site)];
     if (utime < last)
-      throw FormatError(at(col_utime_, "utime") + ": time goes backwards for site '" + name + "' (" +
+      throw FormatError(at(col_utime_, "utime") + ": time goes backwards for site '" + excerpt(name) + "' (" +
                         std::to_string(utime) + " after " + std::to_string(last) + ")");
     last = utime;
     // angles
@@ -184,7 +186,8 @@ bool SensorLogReader::next(SiteSample& sample) {
       double v = 0;
       const auto rv = std::from_chars(cell.data(), cell.data() + cell.size(), v);
       if (cell.empty() || rv.ec != std::errc() || rv.ptr != cell.data() + cell.size() || !std::isfinite(v))
-        throw FormatError(at(col_angle_[a], names[a]) + ": expected a finite number, found '" + cell + "'");
+        throw FormatError(at(col_angle_[a], names[a]) + ": expected a finite number, found '" +
+                          excerpt(cell) + "'");
       ypr(a) = v * angle_scale_[a];
     }
     if (std::abs(ypr(1)) > 0.5 * kPi + 1e-6)

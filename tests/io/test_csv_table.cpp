@@ -72,6 +72,31 @@ TEST(CsvTable, SelectFeaturesReordersAndListsAllMissing) {
   }
 }
 
+TEST(CsvTable, SelectFeaturesNamesTheFeaturesOptionThatWouldMatch) {
+  const auto data = to_tabular(parse_csv("x:lw.pitch,x:lw.roll\n1,2\n", "p.csv"), false);
+  try {
+    select_features(data, {"lw.gx", "lw.gy", "lw.gz"}, "p.csv");
+    FAIL();
+  } catch (const FormatError& e) {
+    EXPECT_THAT(e.what(),
+                HasSubstr("x:lw.gx, x:lw.gy, x:lw.gz; the model takes gravity features and the file "
+                          "has pitch_roll features: make the file with posesynth --features gravity"));
+  }
+  try {
+    select_features(data, {"lw.pitch", "other"}, "p.csv");  // not a representation mismatch: no hint
+    FAIL();
+  } catch (const FormatError& e) {
+    EXPECT_THAT(e.what(), ::testing::EndsWith("needs: x:other"));
+  }
+}
+
+TEST(CsvTable, ALongCellIsQuotedShortened) {
+  const std::string cell(5000, '9');
+  EXPECT_EQ(error_of("x:a,y:b\n1," + cell + "x\n"),
+            "in.csv:2: column 2 ('y:b'): expected a finite number, found '" + std::string(80, '9') +
+                "... (5001 bytes)'");
+}
+
 TEST(CsvTable, AtomicWriteRoundTripsDoublesExactly) {
   const auto dir = std::filesystem::temp_directory_path() / ("imupose_csv_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
