@@ -1,6 +1,7 @@
 # The support libraries of the tools, one per pipeline stage, bottom layer first (docs/architecture.md).
 # Each links only the layers below it and exports only its own include root.
-#   io       file formats: CSV, YAML (OpenCV FileStorage), sensor logs, atomic files
+#   io       file formats: CSV, YAML (OpenCV FileStorage), sensor logs, atomic files and output sets
+#   cli      the tools' command lines: ranged numeric options, progress, errors → exit codes  (io)
 #   report   SVG plots, markdown tables
 #   dataset  recordings + manifest -> per-actor X, Y                       (io)
 #   train    person trainer and the training back end                      (dataset, io)
@@ -9,6 +10,7 @@
 #   hid      HID input: HID Sensor devices and the body hub               (sensors)
 #   server   poseserver's loop, config, frames, calibration, LCM           (sensors, io)
 add_subdirectory(io)
+add_subdirectory(cli)
 add_subdirectory(report)
 add_subdirectory(dataset)
 add_subdirectory(train)

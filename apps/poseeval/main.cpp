@@ -16,15 +16,23 @@
 #include <iostream>
 #include <string>
 
+#include "cli/numeric_option.hpp"
+#include "cli/tool_chain_defaults.hpp"
+#include "cli/tool_main.hpp"
 #include "dataset/dataset_loader.hpp"
 #include "eval/study.hpp"
 #include "eval/study_report.hpp"
 #include "io/noise_yaml.hpp"
+#include "io/output_set.hpp"
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
 namespace ev = imupose::eval;
+namespace cli = imupose::cli;
+namespace fs = std::filesystem;
+
+const cli::RealRange kRateRange{1.0, 1000.0, "Hz"};
 
 std::string default_data_root() {
   if (const char* env = std::getenv("IMUPOSE_DATA_ROOT"); env != nullptr && *env != '\0') return env;
@@ -43,13 +51,17 @@ struct Cli {
   std::string walk_manifest = std::string(IMUPOSE_SOURCE_DIR) + "/models/manifests/cmu.yaml";
   std::string out_dir = "poseeval-report";
   std::string noise = "default";
-  std::string features = "gravity";
-  std::string kernel = "iso";
+  std::string features = cli::kDefaultFeatures;
+  std::string kernel = "isotropic";
   std::uint64_t seed = 1;
   double rate = 30.0;
   double walk_rate = 60.0;
   std::vector<std::string> walk_subjects{"07", "08"};
   ev::StudyOptions study;
+  // The study's "0: all" encodings, spelled on the command line (nullopt: all).
+  std::optional<int> max_train_frames = ev::StudyOptions{}.max_train_frames;
+  std::optional<int> max_folds;
+  std::optional<unsigned> threads;
   bool quiet = false;
   std::string render;  ///< re-render from this report.json only
 };
@@ -64,19 +76,24 @@ void add_options(CLI::App& app, Cli& c) {
       ->delimiter(',');
   app.add_option("--out,-o", c.out_dir, "output folder for report.md, report.json and the SVG plots");
   app.add_option("--noise", c.noise, "sensor noise: none | default | white:DEG | noise YAML file");
-  app.add_option("--seed", c.seed, "noise seed");
-  app.add_option("--rate", c.rate, "benchmark frame rate [Hz] (Bandai: 30 native)");
-  app.add_option("--walking-rate", c.walk_rate, "walking (CMU, 120 Hz native) frame rate [Hz]");
+  cli::add_integer(app, "--seed", c.seed, {0, INT64_MAX, ""}, "noise seed;");
+  cli::add_real(app, "--rate", c.rate, kRateRange, "benchmark frame rate (Bandai: 30 native);");
+  cli::add_real(app, "--walking-rate", c.walk_rate, kRateRange, "walking (CMU, 120 Hz native) frame rate;");
   app.add_option("--features", c.features, "sensor features: gravity | pitch_roll")
       ->check(CLI::IsMember({"gravity", "pitch_roll"}));
-  app.add_option("--kernel", c.kernel, "GP kernel: iso (paper) | ard")->check(CLI::IsMember({"iso", "ard"}));
+  app.add_option("--kernel", c.kernel, "GP kernel: isotropic (the paper's, Eq. 1) | ard")
+      ->check(CLI::IsMember({"isotropic", "ard"}));
   ev::StudyOptions& so = c.study;
-  app.add_option("--max-train-frames", so.max_train_frames,
-                 "GP/baseline training frames per activity (subsample)");
-  app.add_option("--svm-frames", so.svm_frames_per_activity, "SVM training frames per activity");
-  app.add_option("--window", so.window, "activity window length [frames] (Eq. 7)");
-  app.add_option("--threads", so.threads, "worker threads (0: all cores)");
-  app.add_option("--max-folds", so.max_folds, "limit leave-one-out folds per person (0: all)");
+  cli::add_integer(app, "--max-train-frames", c.max_train_frames, {1, 1'000'000, "frames"},
+                   {"all", "every frame"}, "GP/baseline training frames per activity (even subsample);");
+  cli::add_integer(app, "--svm-frames", so.svm_frames_per_activity, {1, 1'000'000, "frames"},
+                   "SVM training frames per activity;");
+  // The same name as posetrain's: a length in frames (posetrain's --window is the weighting mode).
+  cli::add_integer(app, "--window-frames", so.window, {1, 1000, "frames"},
+                   "activity window length w (Eq. 7);");
+  cli::add_integer(app, "--threads", c.threads, {1, 1024, ""}, {"all", "one per core"}, "worker threads;");
+  cli::add_integer(app, "--max-folds", c.max_folds, {1, 100'000, ""}, {"all", "every take"},
+                   "leave-one-out folds per person;");
   app.add_option(
          "--sections", so.sections,
          "experiments to run (default all): activity (3.2-3.4), sensors, training-size, chronological")
@@ -90,20 +107,27 @@ void add_options(CLI::App& app, Cli& c) {
       ->check(CLI::ExistingFile);
 }
 
-// --render: report.json -> StudyResult -> report files.
-int render_only(const Cli& c, const std::function<void(const std::string&)>& log) {
+// Stages the report's files in --out and commits them together.
+void write_report(imupose::io::OutputSet& outputs, const ev::StudyResult& result, const Cli& c,
+                  bool with_json, const std::function<void(const std::string&)>& log) {
+  for (const ev::ReportFile& f : ev::study_report_files(result, with_json))
+    outputs.stage((fs::path(c.out_dir) / f.name).string(), f.content);
+  for (const auto& f : outputs.commit()) log("wrote " + f);
+}
+
+// --render: report.json -> StudyResult -> report.md and the plots (report.json itself is the input,
+// so it is not written again).
+int render_only(const Cli& c, imupose::io::OutputSet& outputs,
+                const std::function<void(const std::string&)>& log) {
+  std::ifstream in(c.render);
+  ev::StudyResult result;
   try {
-    std::ifstream in(c.render);
-    const auto result = nlohmann::json::parse(in).get<ev::StudyResult>();
-    for (const auto& f : ev::write_study_report(result, c.out_dir)) log("wrote " + f);
-    return 0;
+    result = nlohmann::json::parse(in).get<ev::StudyResult>();
   } catch (const nlohmann::json::exception& e) {
-    std::cerr << "poseeval: " << c.render << ": not a poseeval report.json: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "poseeval: " << e.what() << "\n";
-    return 2;
+    throw imupose::FormatError(c.render + ": not a poseeval report.json (" + e.what() + ")");
   }
+  write_report(outputs, result, c, false, log);
+  return cli::kExitOk;
 }
 
 struct Datasets {
@@ -143,7 +167,7 @@ Datasets load_datasets(const Cli& c, const std::function<void(const std::string&
 }
 
 // Loads, runs the study, writes the report.
-void run(const Cli& c, int argc, char** argv, Clock::time_point t0,
+void run(const Cli& c, imupose::io::OutputSet& outputs, int argc, char** argv, Clock::time_point t0,
          const std::function<void(const std::string&)>& log) {
   const Datasets data = load_datasets(c, log);
   ev::StudyInputs in;
@@ -154,6 +178,9 @@ void run(const Cli& c, int argc, char** argv, Clock::time_point t0,
   ev::StudyOptions so = c.study;
   so.log = log;
   so.ard = c.kernel == "ard";
+  so.max_train_frames = c.max_train_frames.value_or(0);
+  so.max_folds = c.max_folds.value_or(0);
+  so.threads = c.threads.value_or(0);
   ev::StudyResult result = ev::run_study(in, so);
   std::string cmd;
   for (int i = 0; i < argc; ++i) cmd += (i ? " " : "") + std::string(argv[i]);
@@ -164,7 +191,7 @@ void run(const Cli& c, int argc, char** argv, Clock::time_point t0,
   getrusage(RUSAGE_SELF, &ru);
   result.timing.cpu_seconds = static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
                               1e-6 * static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
-  for (const auto& f : ev::write_study_report(result, c.out_dir)) log("wrote " + f);
+  write_report(outputs, result, c, true, log);
 }
 
 }  // namespace
@@ -173,37 +200,25 @@ int main(int argc, char** argv) {
   CLI::App app{
       "poseeval: reproduce the experiments of Section 3 (known activity, classification, combined "
       "sequences, sensor count, training size, chronological split, baselines) on motion-capture data"};
+  cli::standard_options(app, "poseeval");
   Cli c;
   add_options(app, c);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
-  }
+  if (const auto rc = cli::parse(app, argc, argv)) return *rc;
   const auto t0 = Clock::now();
   const std::function<void(const std::string&)> log = [&](const std::string& s) {
     if (c.quiet) return;
     const double t = std::chrono::duration<double>(Clock::now() - t0).count();
     std::cerr << "[" << static_cast<int>(t) << " s] " << s << std::endl;
   };
-  if (!c.render.empty()) return render_only(c, log);
-  if (!std::filesystem::is_directory(c.data_root)) {
-    std::cerr << "poseeval: data root '" << c.data_root
-              << "' is not a folder (set --data-root or IMUPOSE_DATA_ROOT)\n";
-    return 2;
-  }
-  try {
-    run(c, argc, argv, t0, log);
-    return 0;
-  } catch (const imupose::InvalidArgument& e) {
-    std::cerr << "poseeval: " << e.what() << "\n";
-    return 2;
-  } catch (const imupose::Error& e) {
-    // FormatError, missing/unreadable files and other input problems: bad input, not a bug.
-    std::cerr << "poseeval: " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "poseeval: internal error: " << e.what() << "\n";
-    return 1;
-  }
+  return cli::run_tool("poseeval", [&] {
+    imupose::io::OutputSet outputs;
+    outputs.add_input("--render", c.render);
+    outputs.add_folder("--out", c.out_dir);
+    if (!c.render.empty()) return render_only(c, outputs, log);
+    if (!fs::is_directory(c.data_root))
+      throw imupose::InvalidArgument("data root '" + c.data_root +
+                                     "' is not a folder (set --data-root or IMUPOSE_DATA_ROOT)");
+    run(c, outputs, argc, argv, t0, log);
+    return cli::kExitOk;
+  });
 }

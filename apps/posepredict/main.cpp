@@ -5,27 +5,103 @@
 // it), the blended pose `y:<joint>` in the model's order, `var` (with --variance: the blended
 // predictive variance, Eq. 4), and with a classifier `class` (the frame's SVM class), `window_class`
 // (argmax of the window) and `w:<activity>` (the window weights).
+//
+// Scoring: when the input also has the model's y:<joint> columns (ground truth, e.g. from posesynth),
+// the pose error of Eq. 8 (mean absolute wrapped joint-angle difference, degrees) is printed overall
+// and per kinematic chain, and --report writes it as JSON.
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
 
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
 #include <iostream>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "cli/tool_main.hpp"
 #include "imupose/core/error.hpp"
 #include "imupose/learn/estimator.hpp"
 #include "imupose/model/model_file.hpp"
+#include "imupose/motion/pose_error.hpp"
+#include "io/body_model_yaml.hpp"
 #include "io/csv_table.hpp"
+#include "io/output_set.hpp"
 
 namespace {
 
-constexpr int kExitOk = 0;
-constexpr int kExitInternal = 1;
-constexpr int kExitBadInput = 2;
-
+namespace cli = imupose::cli;
+namespace fs = std::filesystem;
 using imupose::io::format_double;
+
+// The chain of each of the model's outputs, from the shipped body model whose dofs the model's joint
+// names are; empty when none is (a CSV-trained model with other targets: only the overall error).
+std::vector<imupose::Chain> output_chains(const imupose::Model& model) {
+  const auto& names = model.metadata.joint_names;
+  std::error_code ec;
+  const fs::path dir = imupose::io::default_body_model_dir();
+  if (names.empty() || !fs::is_directory(dir, ec)) return {};
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    if (entry.path().extension() != ".yaml") continue;
+    try {
+      const imupose::BodyModel body = imupose::io::load_body_model(entry.path().string());
+      if (body.dof_names() == names) return body.dof_chains();
+    } catch (const imupose::Error&) {
+      continue;  // a malformed file in the folder is not this run's business
+    }
+  }
+  return {};
+}
+
+// Eq. 8 of the predictions against the input's y: columns, printed and as JSON; nullopt when the
+// input has none of the model's targets.
+std::optional<nlohmann::json> score(const imupose::Model& model, const imupose::io::TabularData& data,
+                                    const Eigen::MatrixXd& predicted, const std::string& csv_path) {
+  const auto& names = model.metadata.joint_names;
+  if (data.y.cols() == 0 || names.empty()) return std::nullopt;
+  Eigen::MatrixXd truth(data.y.rows(), static_cast<Eigen::Index>(names.size()));
+  std::string missing;
+  for (std::size_t j = 0; j < names.size(); ++j) {
+    const auto it = std::find(data.target_names.begin(), data.target_names.end(), names[j]);
+    if (it == data.target_names.end()) {
+      missing += (missing.empty() ? "" : ", ") + ("y:" + names[j]);
+      continue;
+    }
+    truth.col(static_cast<Eigen::Index>(j)) = data.y.col(it - data.target_names.begin());
+  }
+  if (!missing.empty())
+    throw imupose::FormatError(csv_path +
+                               ":1: the file has y: columns but not all of the model's, so the "
+                               "predictions cannot be scored; missing: " +
+                               missing);
+  nlohmann::json j;
+  j["frames"] = truth.rows();
+  j["metric"] = "Eq. 8: mean absolute wrapped joint-angle difference [deg]";
+  const std::vector<imupose::Chain> chains = output_chains(model);
+  std::cerr << "posepredict: Eq. 8 pose error over " << truth.rows() << " frames: ";
+  if (chains.empty()) {
+    j["overall_deg"] = imupose::mean_pose_error_deg(predicted, truth);
+    std::cerr << "overall " << j["overall_deg"].get<double>() << " deg\n";
+    return j;
+  }
+  const imupose::PoseErrorReport rep = imupose::pose_error(predicted, truth, chains);
+  j["overall_deg"] = rep.mean_deg;
+  std::cerr << "overall " << rep.mean_deg << " deg";
+  for (int c = 0; c < 5; ++c) {
+    const auto chain = static_cast<imupose::Chain>(c);
+    if (std::isnan(rep.chain(chain))) continue;
+    j["chains_deg"][std::string(imupose::chain_name(chain))] = rep.chain(chain);
+    std::cerr << ", " << imupose::chain_name(chain) << " " << rep.chain(chain);
+  }
+  std::cerr << " deg\n";
+  for (std::size_t d = 0; d < names.size(); ++d)
+    j["dofs_deg"][names[d]] = rep.per_dof_deg(static_cast<Eigen::Index>(d));
+  return j;
+}
 
 }  // namespace
 
@@ -38,6 +114,7 @@ int main(int argc, char** argv) {
   std::string model_path;
   std::string csv_path;
   std::string out_path;
+  std::string report_path;
   bool variance = false;
   std::string activity;
   bool oracle = false;
@@ -47,24 +124,30 @@ int main(int argc, char** argv) {
   app.add_option("--csv", csv_path, "input CSV with the model's x: columns")
       ->required()
       ->check(CLI::ExistingFile);
-  app.add_option("--out", out_path, "output CSV (written atomically)")->required();
+  app.add_option("--out", out_path, "output CSV (written atomically, with --report)")->required();
+  app.add_option("--report", report_path,
+                 "with y: columns in the input: write the Eq. 8 pose error (overall, per chain, per joint) "
+                 "as JSON here");
   app.add_flag("--variance", variance, "add the predictive variance column 'var' (radians squared)");
   auto* act = app.add_option("--activity", activity,
                              "known activity: use this activity's GP for every row (no classifier)");
   app.add_flag("--oracle", oracle,
                "use the input's 'activity' column as the activity of each row (no classifier)")
       ->excludes(act);
-  app.set_version_flag("--version", std::string("posepredict ") + IMUPOSE_VERSION);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? kExitOk : kExitBadInput;
-  }
+  cli::standard_options(app, "posepredict");
+  if (const auto rc = cli::parse(app, argc, argv)) return *rc;
 
-  try {
+  return cli::run_tool("posepredict", [&] {
+    imupose::io::OutputSet outputs;
+    outputs.add_input("--model", model_path);
+    outputs.add_input("--csv", csv_path);
+    outputs.add_file("--out", out_path);
+    if (!report_path.empty()) outputs.add_file("--report", report_path);
     const imupose::Model model = imupose::load_model(model_path);
     const auto data = imupose::io::to_tabular(imupose::io::read_csv(csv_path), false);
+    if (!report_path.empty() && (data.y.cols() == 0 || model.metadata.joint_names.empty()))
+      throw imupose::InvalidArgument("--report: " + csv_path +
+                                     " has no y: columns (ground truth) to score the predictions against");
     std::vector<std::string> feature_names = model.metadata.feature_names;
     Eigen::MatrixXd x;
     if (feature_names.empty()) {
@@ -95,6 +178,7 @@ int main(int argc, char** argv) {
 
     std::vector<std::vector<std::string>> rows;
     rows.reserve(static_cast<std::size_t>(x.rows()));
+    Eigen::MatrixXd predicted(x.rows(), model.output_dim());
     const bool streaming = activity.empty() && !oracle;
     if (streaming) {
       if (model.activities.size() > 1 && !model.classifier)
@@ -121,6 +205,7 @@ int main(int argc, char** argv) {
                                          " rejected by the estimator");
         std::vector<std::string> row;
         if (data.has_sequence) row.push_back(data.sequence[ri]);
+        predicted.row(r) = est.mean().transpose();
         for (Eigen::Index j = 0; j < est.mean().size(); ++j) row.push_back(format_double(est.mean()(j)));
         if (variance) row.push_back(format_double(est.variance()));
         if (classified) {
@@ -140,6 +225,7 @@ int main(int argc, char** argv) {
           throw imupose::FormatError(csv_path + ": row " + std::to_string(r + 1) + ": activity '" + a +
                                      "' is not in the model");
         const Eigen::VectorXd mean = imupose::predict_frame_mean(*gp, x.row(r).transpose());
+        predicted.row(r) = mean.transpose();
         std::vector<std::string> row;
         if (data.has_sequence) row.push_back(data.sequence[ri]);
         for (Eigen::Index j = 0; j < mean.size(); ++j) row.push_back(format_double(mean(j)));
@@ -147,17 +233,17 @@ int main(int argc, char** argv) {
         rows.push_back(std::move(row));
       }
     }
-    imupose::io::write_csv_atomic(out_path, header, rows);
+    const std::optional<nlohmann::json> scores = score(model, data, predicted, csv_path);
+    outputs.stage_with(out_path,
+                       [&](const std::string& tmp) { imupose::io::write_csv_atomic(tmp, header, rows); });
+    if (!report_path.empty()) {
+      nlohmann::json j = *scores;
+      j["model"] = model_path;
+      j["csv"] = csv_path;
+      outputs.stage(report_path, j.dump(2) + "\n");
+    }
+    outputs.commit();
     std::cerr << "posepredict: " << rows.size() << " rows written to " << out_path << "\n";
-    return kExitOk;
-  } catch (const imupose::NumericalError& e) {
-    std::cerr << "posepredict: numerical failure: " << e.what() << "\n";
-    return kExitInternal;
-  } catch (const imupose::Error& e) {
-    std::cerr << "posepredict: error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::exception& e) {
-    std::cerr << "posepredict: internal error: " << e.what() << "\n";
-    return kExitInternal;
-  }
+    return cli::kExitOk;
+  });
 }

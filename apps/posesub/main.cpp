@@ -6,6 +6,9 @@
 //   frame,<seq>,<utime>,<degraded_sites>,<n_sites>,<yaw,pitch,roll per site>,<age_us per site>
 //   status,<utime>,<frames_published>,<frames_degraded>,<calibrating>,<n>,<name,state,packets,corrupt,skipped,read_errors,reconnects
 //   per sensor>
+//   gap,<last seq>,<seq>,<missed>   poses whose seq numbers never arrived (dropped on the network or
+//                                   never published), before the pose line that reveals them
+// At exit a summary on stderr counts the poses received and the gaps.
 #include <poll.h>
 #include <CLI/CLI.hpp>
 #include <lcm/lcm-cpp.hpp>
@@ -15,10 +18,15 @@
 #include "imupose/skeleton_t.hpp"
 #include "imupose/status_t.hpp"
 
+#include "cli/numeric_option.hpp"
+#include "cli/tool_main.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdint>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,11 +41,34 @@ struct Printer {
   bool csv = false;
   bool degrees = true;
   long count = 0;
+  std::optional<std::int64_t> last_seq;
+  long gaps = 0;
+  std::int64_t missed = 0;
+
+  // A forward jump of seq is a gap; a smaller seq is a restarted server, whose numbering starts anew.
+  std::string check_sequence(std::int64_t seq) {
+    std::string note;
+    if (last_seq && seq > *last_seq + 1) {
+      const std::int64_t n = seq - *last_seq - 1;
+      ++gaps;
+      missed += n;
+      if (csv)
+        std::printf("gap,%lld,%lld,%lld\n", static_cast<long long>(*last_seq), static_cast<long long>(seq),
+                    static_cast<long long>(n));
+      else
+        note = "  (gap: " + std::to_string(n) + " missed)";
+    } else if (last_seq && seq <= *last_seq && !csv) {
+      note = "  (sequence restarted)";
+    }
+    last_seq = seq;
+    return note;
+  }
   std::vector<std::string> joints;
   std::vector<std::string> activities;
 
   void pose(const lcm::ReceiveBuffer*, const std::string&, const imupose::pose_t* p) {
     ++count;
+    const std::string gap_note = check_sequence(p->seq);
     if (csv) {
       std::printf("pose,%lld,%lld,%d,%d,%d,%d,%d,%.17g,%d", static_cast<long long>(p->seq),
                   static_cast<long long>(p->utime), p->status, p->degraded_sites, p->frame_class,
@@ -48,8 +79,9 @@ struct Printer {
       std::string act = p->window_class >= 0 && static_cast<std::size_t>(p->window_class) < activities.size()
                             ? activities[static_cast<std::size_t>(p->window_class)]
                             : std::to_string(p->window_class);
-      std::printf("seq %lld  activity %s  latency %d us%s%s  ", static_cast<long long>(p->seq), act.c_str(),
-                  p->latency_us, (p->status & imupose::pose_t::STATUS_DEGRADED) ? "  DEGRADED" : "",
+      std::printf("seq %lld%s  activity %s  latency %d us%s%s  ", static_cast<long long>(p->seq),
+                  gap_note.c_str(), act.c_str(), p->latency_us,
+                  (p->status & imupose::pose_t::STATUS_DEGRADED) ? "  DEGRADED" : "",
                   (p->status & imupose::pose_t::STATUS_CALIBRATING) ? "  CALIBRATING" : "");
       const int shown = std::min(p->num_joints, 6);
       for (int j = 0; j < shown; ++j) {
@@ -110,42 +142,43 @@ struct Printer {
 }  // namespace
 
 int main(int argc, char** argv) {
+  namespace cli = imupose::cli;
   CLI::App app{"posesub: print live imupose poses from LCM (imupose.pose_t)"};
+  cli::standard_options(app, "posesub");
   std::string url;
   std::string pose_channel = "IMUPOSE_POSE";
   std::string sensor_channel = "IMUPOSE_SENSORS";
   std::string status_channel = "IMUPOSE_STATUS";
   std::string skeleton_channel = "IMUPOSE_SKELETON";
-  long max_count = 0;
-  double timeout_s = 0;
+  std::optional<long> max_count;
+  std::optional<double> timeout_s;
   bool csv = false;
   bool frames = false;
   bool status = false;
   bool radians = false;
   app.add_option("--url", url, "LCM URL (default: LCM_DEFAULT_URL or LCM's default)");
-  app.add_option("--channel", pose_channel, "pose channel")->capture_default_str();
-  app.add_option("--sensor-channel", sensor_channel, "sensor_frame_t channel (with --frames)")
-      ->capture_default_str();
-  app.add_option("--status-channel", status_channel, "status channel (with --status)")->capture_default_str();
-  app.add_option("--skeleton-channel", skeleton_channel, "skeleton channel")->capture_default_str();
-  app.add_option("-n,--count", max_count, "exit after this many poses (0: run until interrupted)");
-  app.add_option("--timeout", timeout_s, "exit after this many seconds (0: no limit)");
+  app.add_option("--channel", pose_channel, "pose channel");
+  app.add_option("--sensor-channel", sensor_channel, "sensor_frame_t channel (with --frames)");
+  app.add_option("--status-channel", status_channel, "status channel (with --status)");
+  app.add_option("--skeleton-channel", skeleton_channel, "skeleton channel");
+  cli::add_integer(app, "-n,--count", max_count, {1, 1'000'000'000'000, ""},
+                   {"unlimited", "until interrupted"}, "exit after this many poses;");
+  // A year of seconds is the longest limit that still means a limit.
+  cli::add_real(app, "--timeout", timeout_s, {0.001, 31'536'000.0, "s"}, {"none", "no time limit"},
+                "exit after this long;");
   app.add_flag("--csv", csv, "machine-readable lines, full precision");
   app.add_flag("--frames", frames, "also print the sensor frames (imupose.sensor_frame_t)");
   app.add_flag("--status", status, "also print status messages (with --csv)");
   app.add_flag("--radians", radians, "text mode: angles in radians");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? 0 : 2;
-  }
+  if (const auto rc = cli::parse(app, argc, argv)) return *rc;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   lcm::LCM lcm(url);
   if (!lcm.good()) {
-    std::fprintf(stderr, "posesub: cannot create LCM instance for '%s'\n", url.c_str());
-    return 1;
+    // A URL the LCM library cannot open is a usage error (bad scheme, address or option).
+    cli::print_error("posesub",
+                     "--url '" + url + "': LCM cannot open this URL (e.g. udpm://239.255.76.67:7667?ttl=0)");
+    return cli::kExitBadInput;
   }
   Printer printer;
   printer.csv = csv;
@@ -158,11 +191,13 @@ int main(int argc, char** argv) {
   std::fflush(stdout);
   const auto t0 = std::chrono::steady_clock::now();
   while (g_stop == 0) {
-    if (max_count > 0 && printer.count >= max_count) break;
-    if (timeout_s > 0 &&
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() >= timeout_s)
+    if (max_count && printer.count >= *max_count) break;
+    if (timeout_s &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() >= *timeout_s)
       break;
     lcm.handleTimeout(50);
   }
+  std::fprintf(stderr, "posesub: %ld poses, %ld sequence gaps (%lld poses missed)\n", printer.count,
+               printer.gaps, static_cast<long long>(printer.missed));
   return 0;
 }

@@ -9,20 +9,29 @@
 #include <iostream>
 #include <string>
 
+#include "cli/numeric_option.hpp"
+#include "cli/stage_progress.hpp"
+#include "cli/tool_chain_defaults.hpp"
+#include "cli/tool_main.hpp"
 #include "imupose/core/error.hpp"
 #include "imupose/model/model_file.hpp"
-#include "io/atomic_file.hpp"
 #include "io/csv_table.hpp"
 #include "io/noise_yaml.hpp"
+#include "io/output_set.hpp"
 #include "train/feature_layout.hpp"
 #include "train/model_training.hpp"
 #include "train/person_trainer.hpp"
 
 namespace {
 
-constexpr int kExitOk = 0;
-constexpr int kExitInternal = 1;
-constexpr int kExitBadInput = 2;
+namespace ic = imupose::cli;
+
+// Per-activity frame caps when --max-frames is not given: the manifest path subsamples takes of many
+// minutes (the GP is O(M^3)); a CSV is taken whole, as its author prepared it.
+constexpr long kManifestMaxFrames = 500;
+// The largest histogram window: 1000 frames are half a minute at 30 Hz, far beyond any activity
+// transition, and keep the estimator's per-frame buffers small.
+constexpr std::int64_t kMaxWindowFrames = 1000;
 
 struct Cli {
   std::string csv;
@@ -31,9 +40,9 @@ struct Cli {
   std::vector<std::string> activities;
   std::vector<std::string> sites;
   std::string data_root;
-  double rate = 30.0;
+  std::optional<double> rate = 30.0;
   std::string noise = "default";
-  std::string features = "gravity";
+  std::string features = ic::kDefaultFeatures;
   std::string window = "histogram";
   int window_frames = 15;
   int svm_frames = imupose::train::PersonTrainOptions{}.svm_frames_per_activity;
@@ -46,25 +55,35 @@ struct Cli {
   double min_gamma_fraction = 1e-2;
   int max_iterations = 200;
   int restarts = 0;
-  long max_frames = -1;
+  std::optional<long> max_frames;  ///< nullopt: all frames (given as "all") or the mode's default
+  bool max_frames_given = false;
   bool no_classifier = false;
   int svm_folds = 5;
-  unsigned threads = 0;
+  std::optional<unsigned> threads;  ///< nullopt: all cores
   bool quiet = false;
 };
 
-void write_report(const std::string& path, const nlohmann::json& j) {
-  imupose::io::write_file_atomic(path, j.dump(2) + "\n");
+void stage_model_and_report(imupose::io::OutputSet& outputs, const Cli& cli, const imupose::Model& model,
+                            const nlohmann::json* report) {
+  outputs.stage_with(cli.out, [&](const std::string& tmp) { imupose::save_model(model, tmp); });
+  if (report != nullptr) outputs.stage(cli.report, report->dump(2) + "\n");
+  outputs.commit();
 }
 
-int train_from_manifest(const Cli& cli, const imupose::WindowSettings& window, bool tty) {
+long max_frames_for(const Cli& cli, long mode_default) {
+  if (!cli.max_frames_given) return mode_default;
+  return cli.max_frames.value_or(0);  // 0: every frame, as the trainers take it
+}
+
+int train_from_manifest(const Cli& cli, const imupose::WindowSettings& window, bool tty,
+                        imupose::io::OutputSet& outputs) {
   imupose::train::PersonTrainOptions opt;
   opt.actor = cli.actor;
   opt.activities = cli.activities;
   opt.sites = cli.sites;
   opt.data_root = cli.data_root;
-  opt.rate_hz = cli.rate;
-  opt.max_frames_per_activity = cli.max_frames < 0 ? 500 : static_cast<int>(cli.max_frames);
+  opt.rate_hz = cli.rate.value_or(0.0);
+  opt.max_frames_per_activity = static_cast<int>(max_frames_for(cli, kManifestMaxFrames));
   opt.svm_frames_per_activity = cli.svm_frames;
   opt.ard = cli.kernel == "ard";
   opt.representation = imupose::parse_feature_representation(cli.features);
@@ -73,33 +92,98 @@ int train_from_manifest(const Cli& cli, const imupose::WindowSettings& window, b
   opt.window = window;
   opt.probability = window.mode == imupose::WindowMode::kHmm;
   opt.svm_folds = cli.svm_folds;
-  opt.threads = cli.threads;
+  opt.threads = cli.threads.value_or(0);
   imupose::train::TrainProgressFn progress;
-  if (!cli.quiet) {
-    progress = [tty](const imupose::train::TrainProgress& p) {
-      if (tty) {
-        std::cerr << "\rposetrain: " << p.stage << " " << p.done << "/" << p.total << " " << p.item
-                  << "        " << std::flush;
-      } else if (p.done == p.total || p.stage == "gp") {
-        std::cerr << "posetrain: " << p.stage << " " << p.done << "/" << p.total << " " << p.item << "\n";
-      }
+  ic::StageProgress printer("posetrain", tty, std::cerr);
+  if (!cli.quiet)
+    progress = [&printer](const imupose::train::TrainProgress& p) {
+      printer.update(p.stage, p.item, p.done, p.total);
     };
-  }
   const auto result = imupose::train::train_person_model(cli.manifest, opt, progress);
-  if (!cli.quiet && tty) std::cerr << "\n";
-  imupose::save_model(result.model, cli.out);
-  if (!cli.report.empty()) {
-    auto j = imupose::train::training_report_json(result);
-    j["model"] = cli.out;
-    j["manifest"] = cli.manifest;
-    j["actor"] = cli.actor;
-    write_report(cli.report, j);
-  }
+  printer.finish();
+  auto j = imupose::train::training_report_json(result);
+  j["model"] = cli.out;
+  j["manifest"] = cli.manifest;
+  j["actor"] = cli.actor;
+  stage_model_and_report(outputs, cli, result.model, cli.report.empty() ? nullptr : &j);
   if (!cli.quiet) {
     std::cout << imupose::train::format_training_summary(result);
     std::cout << "model written to " << cli.out << "\n";
   }
-  return kExitOk;
+  return ic::kExitOk;
+}
+
+// Inputs and outputs, checked before any data is read: a bad --out or --report fails in
+// milliseconds, not after the training.
+void register_paths(imupose::io::OutputSet& outputs, const Cli& cli) {
+  outputs.add_input("--csv", cli.csv);
+  outputs.add_input("--manifest", cli.manifest);
+  if (std::filesystem::is_regular_file(cli.noise)) outputs.add_input("--noise", cli.noise);
+  outputs.add_file("--out", cli.out);
+  if (!cli.report.empty()) outputs.add_file("--report", cli.report);
+}
+
+int train(Cli& cli) {
+  const bool tty = ::isatty(STDERR_FILENO) != 0;
+  imupose::WindowSettings window;
+  window.mode = imupose::parse_window_mode(cli.window);
+  window.frames = cli.window_frames;
+  imupose::io::OutputSet outputs;
+  register_paths(outputs, cli);
+  if (!cli.manifest.empty()) return train_from_manifest(cli, window, tty, outputs);
+  const auto data = imupose::io::to_tabular(imupose::io::read_csv(cli.csv), true);
+  imupose::train::TrainingFrames frames{data.x, data.y, data.activity, data.sequence};
+
+  imupose::ModelMetadata md;
+  md.feature_names = data.feature_names;
+  md.joint_names = data.target_names;
+  const auto layout = imupose::train::infer_feature_layout(data.feature_names);
+  md.feature_representation = layout.representation;
+  md.sensor_sites = layout.sites;
+  md.units = "rad";
+  md.tool = "posetrain";
+  md.tool_version = IMUPOSE_VERSION;
+  md.extra.emplace_back("source_csv", cli.csv);
+  if (layout.representation.empty() && !cli.quiet)
+    std::cerr
+        << "posetrain: note: feature names are not <site>.pitch/.roll or <site>.gx/.gy/.gz: the model is "
+           "usable offline (posepredict) but poseserver cannot compute its features\n";
+
+  imupose::train::TrainOptions opt;
+  opt.gp.kernel = cli.kernel == "ard" ? imupose::KernelKind::kArd : imupose::KernelKind::kIsotropic;
+  opt.gp.standardize_inputs = !cli.no_standardize;
+  opt.gp.min_gamma = cli.min_gamma;
+  opt.gp.min_gamma_fraction = cli.min_gamma_fraction;
+  opt.gp.cg.max_iterations = cli.max_iterations;
+  opt.gp.restarts = cli.restarts;
+  opt.max_frames_per_activity = max_frames_for(cli, 0);
+  opt.svm.probability = window.mode == imupose::WindowMode::kHmm;
+  opt.train_classifier = !cli.no_classifier;
+  opt.svm.folds = cli.svm_folds;
+  opt.svm.threads = cli.threads.value_or(0);
+  opt.threads = cli.threads.value_or(0);
+
+  imupose::train::ProgressFn progress;
+  ic::StageProgress printer("posetrain", tty, std::cerr);
+  if (!cli.quiet) {
+    progress = [&printer](const std::string& stage, const std::string& message) {
+      printer.update(stage, message);
+    };
+    std::cerr << "posetrain: " << data.x.rows() << " frames, " << data.x.cols() << " features, "
+              << data.y.cols() << " outputs from " << cli.csv << "\n";
+  }
+  auto result = imupose::train::train_model(frames, md, opt, progress);
+  printer.finish();
+  result.model.window = window;
+  auto j = imupose::train::report_to_json(result.report);
+  j["model"] = cli.out;
+  j["csv"] = cli.csv;
+  stage_model_and_report(outputs, cli, result.model, cli.report.empty() ? nullptr : &j);
+  if (!cli.quiet) {
+    std::cout << imupose::train::summary_table(result.report);
+    std::cout << "model written to " << cli.out << "\n";
+  }
+  return ic::kExitOk;
 }
 
 }  // namespace
@@ -113,6 +197,7 @@ int main(int argc, char** argv) {
       "optional 'activity' (one GP each; >= 2 activities also train the classifier) and 'sequence' columns.\n"
       "From recordings (--manifest M.yaml --actor A): the person's BVH takes become virtual-sensor features\n"
       "(noise model) and 35 joint angles (body model); the sensor layout is recorded in the model."};
+  ic::standard_options(app, "posetrain");
   Cli cli;
   auto* csv_opt = app.add_option("--csv", cli.csv, "training CSV (x:/y: columns)")->check(CLI::ExistingFile);
   auto* manifest_opt = app.add_option("--manifest", cli.manifest, "dataset manifest (YAML) of recordings")
@@ -131,149 +216,57 @@ int main(int argc, char** argv) {
       ->needs(manifest_opt);
   app.add_option("--data-root", cli.data_root, "with --manifest: folder the entries' paths are relative to")
       ->needs(manifest_opt);
-  app.add_option("--rate", cli.rate,
-                 "with --manifest: frame rate to resample the takes to (Hz; 0: the files')")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str()
+  ic::add_real(app, "--rate", cli.rate, {1.0, 1000.0, "Hz"}, {"file", "the recordings' own rates"},
+               "with --manifest: frame rate the takes are resampled to;")
       ->needs(manifest_opt);
   app.add_option("--noise", cli.noise,
                  "with --manifest: virtual-sensor noise: none | default | white:DEG | FILE.yaml")
-      ->capture_default_str()
       ->needs(manifest_opt);
   app.add_option("--features", cli.features,
                  "with --manifest: sensor features: gravity or pitch_roll (the paper's)")
       ->check(CLI::IsMember({"gravity", "pitch_roll"}))
-      ->capture_default_str()
       ->needs(manifest_opt);
   app.add_option("--window", cli.window,
-                 "activity weighting stored in the model: histogram (Eq. 7), frame or hmm")
-      ->check(CLI::IsMember({"histogram", "frame", "hmm"}))
-      ->capture_default_str();
-  app.add_option("--window-frames", cli.window_frames, "histogram window length w in frames")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  app.add_option("--svm-frames", cli.svm_frames, "with --manifest: SVM training frames per activity")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str()
+                 "activity weighting mode stored in the model: histogram (Eq. 7), frame or hmm")
+      ->check(CLI::IsMember({"histogram", "frame", "hmm"}));
+  ic::add_integer(app, "--window-frames", cli.window_frames, {1, kMaxWindowFrames, "frames"},
+                  "length w of the activity window (Eq. 7) stored in the model;");
+  ic::add_integer(app, "--svm-frames", cli.svm_frames, {1, 1'000'000, ""},
+                  "with --manifest: SVM training frames per activity;")
       ->needs(manifest_opt);
-  app.add_option("--seed", cli.seed, "with --manifest: noise seed")
-      ->capture_default_str()
+  ic::add_integer(app, "--seed", cli.seed, {0, INT64_MAX, ""}, "with --manifest: noise seed;")
       ->needs(manifest_opt);
-  app.add_option("--out", cli.out, "model file to write (written atomically)")->required();
-  app.add_option("--report", cli.report, "write the fit reports as JSON to this file");
+  app.add_option("--out", cli.out, "model file to write (written atomically, after every input was read)")
+      ->required();
+  app.add_option("--report", cli.report,
+                 "write the fit reports as JSON to this file (with --out, all or none)");
   app.add_option("--kernel", cli.kernel,
                  "GP kernel: isotropic (the paper's, Eq. 1) or ard (one length-scale per input)")
-      ->check(CLI::IsMember({"isotropic", "ard"}))
-      ->capture_default_str();
+      ->check(CLI::IsMember({"isotropic", "ard"}));
   app.add_flag("--no-standardize", cli.no_standardize, "do not standardise the GP inputs per feature");
-  app.add_option("--min-gamma", cli.min_gamma, "absolute lower bound on the GP noise gamma (radians)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  app.add_option("--min-gamma-fraction", cli.min_gamma_fraction,
-                 "lower bound on gamma as a fraction of the targets' RMS standard deviation")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  app.add_option("--max-iterations", cli.max_iterations, "conjugate-gradient iteration limit per activity")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  app.add_option("--restarts", cli.restarts, "extra optimiser runs from perturbed starts (best NLL wins)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  app.add_option("--max-frames", cli.max_frames,
-                 "cap on GP training frames per activity, evenly spaced (0: all)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
+  // The noise bounds are angles (radians): beyond pi a "noise" exceeds every joint's range.
+  ic::add_real(app, "--min-gamma", cli.min_gamma, {0.0, 3.14159, "rad"},
+               "absolute lower bound on the GP noise gamma;");
+  ic::add_real(app, "--min-gamma-fraction", cli.min_gamma_fraction, {0.0, 1.0, ""},
+               "lower bound on gamma as a fraction of the targets' RMS standard deviation;");
+  ic::add_integer(app, "--max-iterations", cli.max_iterations, {1, 100'000, ""},
+                  "conjugate-gradient iteration limit per activity;");
+  ic::add_integer(app, "--restarts", cli.restarts, {0, 100, ""},
+                  "extra optimiser runs from perturbed starts (best NLL wins);");
+  auto* max_frames_opt =
+      ic::add_integer(app, "--max-frames", cli.max_frames, {1, 100'000'000, "frames"}, {"all", "every frame"},
+                      "cap on GP training frames per activity, evenly spaced;");
+  max_frames_opt->default_str(std::to_string(kManifestMaxFrames) + " with --manifest, all with --csv");
   app.add_flag("--no-classifier", cli.no_classifier, "do not train the activity SVM");
-  app.add_option("--svm-folds", cli.svm_folds, "cross-validation folds for the SVM (C, gamma) grid")
-      ->check(CLI::Range(2, 50))
-      ->capture_default_str();
-  app.add_option("--threads", cli.threads, "worker threads (0: all cores)")->capture_default_str();
+  ic::add_integer(app, "--svm-folds", cli.svm_folds, {2, 50, ""},
+                  "cross-validation folds for the SVM (C, gamma) grid;");
+  ic::add_integer(app, "--threads", cli.threads, {1, 1024, ""}, {"all", "one per core"}, "worker threads;");
   app.add_flag("-q,--quiet", cli.quiet, "no progress output");
-  app.set_version_flag("--version", std::string("posetrain ") + IMUPOSE_VERSION);
-  try {
-    app.parse(argc, argv);
-    if (cli.csv.empty() && cli.manifest.empty())
-      throw CLI::ValidationError("--csv or --manifest", "one is required");
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? kExitOk : kExitBadInput;
+  if (const auto rc = ic::parse(app, argc, argv)) return *rc;
+  if (cli.csv.empty() && cli.manifest.empty()) {
+    ic::print_error("posetrain", "--csv FILE or --manifest FILE is required (see --help)");
+    return ic::kExitBadInput;
   }
-
-  const bool tty = ::isatty(STDERR_FILENO) != 0;
-  imupose::WindowSettings window;
-  window.mode = imupose::parse_window_mode(cli.window);
-  window.frames = cli.window_frames;
-  try {
-    if (!cli.manifest.empty()) return train_from_manifest(cli, window, tty);
-    const auto data = imupose::io::to_tabular(imupose::io::read_csv(cli.csv), true);
-    imupose::train::TrainingFrames frames{data.x, data.y, data.activity, data.sequence};
-
-    imupose::ModelMetadata md;
-    md.feature_names = data.feature_names;
-    md.joint_names = data.target_names;
-    const auto layout = imupose::train::infer_feature_layout(data.feature_names);
-    md.feature_representation = layout.representation;
-    md.sensor_sites = layout.sites;
-    md.units = "rad";
-    md.tool = "posetrain";
-    md.tool_version = IMUPOSE_VERSION;
-    md.extra.emplace_back("source_csv", cli.csv);
-    if (layout.representation.empty() && !cli.quiet)
-      std::cerr
-          << "posetrain: note: feature names are not <site>.pitch/.roll or <site>.gx/.gy/.gz: the model is "
-             "usable offline (posepredict) but poseserver cannot compute its features\n";
-
-    imupose::train::TrainOptions opt;
-    opt.gp.kernel = cli.kernel == "ard" ? imupose::KernelKind::kArd : imupose::KernelKind::kIsotropic;
-    opt.gp.standardize_inputs = !cli.no_standardize;
-    opt.gp.min_gamma = cli.min_gamma;
-    opt.gp.min_gamma_fraction = cli.min_gamma_fraction;
-    opt.gp.cg.max_iterations = cli.max_iterations;
-    opt.gp.restarts = cli.restarts;
-    opt.max_frames_per_activity = cli.max_frames < 0 ? 0 : cli.max_frames;
-    opt.svm.probability = window.mode == imupose::WindowMode::kHmm;
-    opt.train_classifier = !cli.no_classifier;
-    opt.svm.folds = cli.svm_folds;
-    opt.svm.threads = cli.threads;
-    opt.threads = cli.threads;
-
-    imupose::train::ProgressFn progress;
-    if (!cli.quiet) {
-      progress = [tty](const std::string& stage, const std::string& message) {
-        if (stage == "svm-cv") {
-          // A rewritten progress line on a terminal; nothing per grid task in logs.
-          if (tty) std::cerr << "\rposetrain: svm cross-validation " << message << "   " << std::flush;
-          return;
-        }
-        if (tty) std::cerr << "\r";
-        std::cerr << "posetrain: " << stage << ": " << message << "\n";
-      };
-      std::cerr << "posetrain: " << data.x.rows() << " frames, " << data.x.cols() << " features, "
-                << data.y.cols() << " outputs from " << cli.csv << "\n";
-    }
-    auto result = imupose::train::train_model(frames, md, opt, progress);
-    result.model.window = window;
-    if (!cli.quiet && tty) std::cerr << "\r";
-    imupose::save_model(result.model, cli.out);
-    if (!cli.report.empty()) {
-      auto j = imupose::train::report_to_json(result.report);
-      j["model"] = cli.out;
-      j["csv"] = cli.csv;
-      write_report(cli.report, j);
-    }
-    if (!cli.quiet) {
-      std::cout << imupose::train::summary_table(result.report);
-      std::cout << "model written to " << cli.out << "\n";
-    }
-    return kExitOk;
-  } catch (const imupose::NumericalError& e) {
-    std::cerr << "posetrain: numerical failure: " << e.what() << "\n";
-    return kExitInternal;
-  } catch (const imupose::Error& e) {
-    std::cerr << "posetrain: error: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::exception& e) {
-    std::cerr << "posetrain: internal error: " << e.what() << "\n";
-    return kExitInternal;
-  }
+  cli.max_frames_given = max_frames_opt->count() > 0;
+  return ic::run_tool("posetrain", [&] { return train(cli); });
 }

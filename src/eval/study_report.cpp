@@ -23,20 +23,13 @@ std::string study_markdown(const StudyResult& s) {
   return md.str();
 }
 
-std::vector<std::string> write_study_report(const StudyResult& s, const std::string& out_dir) {
-  namespace fs = std::filesystem;
+std::vector<ReportFile> study_report_files(const StudyResult& s, bool with_json) {
   namespace sec = report_sections;
-  std::error_code ec;
-  fs::create_directories(out_dir, ec);
-  if (ec) throw Error("cannot create output folder '" + out_dir + "': " + ec.message());
-  std::vector<std::string> written;
-  const auto put = [&](const std::string& name, const std::string& content) {
-    if (content.empty()) return;
-    const std::string p = (fs::path(out_dir) / name).string();
-    io::write_file_atomic(p, content);
-    written.push_back(p);
+  std::vector<ReportFile> files;
+  const auto put = [&](const std::string& name, std::string content) {
+    if (!content.empty()) files.push_back({name, std::move(content)});
   };
-  put("report.json", nlohmann::json(s).dump(1) + "\n");
+  if (with_json) put("report.json", nlohmann::json(s).dump(1) + "\n");
   if (s.known_activity && s.classification && s.combined) {
     put("known_activity.svg", sec::plot_known_activity(*s.known_activity));
     put("confusion.svg", sec::plot_confusion(*s.classification));
@@ -47,6 +40,20 @@ std::vector<std::string> write_study_report(const StudyResult& s, const std::str
   if (s.sensors) put("sensors.svg", sec::plot_sensors(*s.sensors));
   if (s.training_size) put("training_size.svg", sec::plot_training_size(*s.training_size));
   put("report.md", study_markdown(s));
+  return files;
+}
+
+std::vector<std::string> write_study_report(const StudyResult& s, const std::string& out_dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(out_dir, ec);
+  if (ec) throw Error("cannot create output folder '" + out_dir + "': " + ec.message());
+  std::vector<std::string> written;
+  for (const ReportFile& f : study_report_files(s)) {
+    const std::string p = (fs::path(out_dir) / f.name).string();
+    io::write_file_atomic(p, f.content);
+    written.push_back(p);
+  }
   return written;
 }
 
