@@ -2,8 +2,8 @@
 ---
 # poseserver demo: replays the shipped demo sensor log through the shipped demo model and publishes
 # poses on LCM. Run (inside a private network namespace here, see README / scripts/netns-run):
-#   scripts/netns-run sh -c 'build/apps/poseserver/poseserver --config models/poseserver-demo.yaml &
-#                            build/apps/posesub/posesub --count 200'
+#   scripts/netns-run sh -c 'build-test/apps/poseserver/poseserver --config models/poseserver-demo.yaml &
+#                            build-test/apps/posesub/posesub --count 200'
 # Relative paths are relative to this file. Reference of every key: docs/poseserver.md.
 model: demo/demo.imp
 # Body sites in the model's input order (the model file records them; a mismatch is a config error).

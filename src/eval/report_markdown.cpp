@@ -110,6 +110,10 @@ std::string header(const StudyResult& s) {
      << "the data README). The reference numbers are those of a reference implementation of the paper's "
      << "method on exactly this data, run with 1° white noise; the paper's own numbers are on "
      << "different data.\n\n";
+  // A comparison is only like for like with the reference's noise: say so when this run differs.
+  if (s.run && s.run->noise != "white:1")
+    md << "**Note:** this run used the noise model `" << s.run->noise << "`, the reference numbers 1° "
+       << "white noise (`--noise white:1`): differences from them include the noise model.\n\n";
   return md.str();
 }
 
@@ -196,7 +200,7 @@ std::string combined(const StudyResult& s) {
 std::string sensors(const StudyResult& s) {
   const std::vector<SensorCountRow>& rows = *s.sensors;
   std::ostringstream md;
-  md << "## 3.5 Number of sensors (walking)\n\n"
+  md << "## 3.5.1 Number of sensors (walking)\n\n"
      << "Layouts of the paper: 4 = both wrists + both shins; 3 = both wrists + left shin; 2 = left wrist + "
      << "right shin. Leave-one-take-out per person. Reference implementation: CMU subjects 7 / 8: 2.1° / "
         "2.6° "
@@ -230,7 +234,7 @@ std::string sensors(const StudyResult& s) {
 
 std::string training_size(const StudyResult& s) {
   std::ostringstream md;
-  md << "## 3.5 Training size (walking)\n\nTraining frames are an even subsample of the training takes "
+  md << "## 3.5.2 Training size (walking)\n\nTraining frames are an even subsample of the training takes "
      << "(so a requested size above what the takes hold uses all of them). GP training time includes "
      << "the hyperparameter optimisation, one thread.\n\n";
   rp::MarkdownTable t({"dataset", "person", "requested", "used", "GP error [°]", "GP training [s]"},

@@ -273,9 +273,15 @@ TEST(Study, SectionsRunOnlyWhatIsAsked) {
   EXPECT_FALSE(j.contains("training_size"));
   const std::string md = ev::study_markdown(r);
   EXPECT_EQ(md.find("## 3.2 Known activity"), std::string::npos);
-  EXPECT_NE(md.find("## 3.5 Number of sensors"), std::string::npos);
+  EXPECT_NE(md.find("## 3.5.1 Number of sensors"), std::string::npos);
   EXPECT_NE(md.find("## Chronological split"), std::string::npos);
   EXPECT_NE(md.find(" walk |"), std::string::npos);  // chronological rows from its own cells
+  // The report says when its noise differs from the reference numbers' (1° white noise).
+  ev::StudyResult with_run = r;
+  with_run.run = ev::RunInfo{"default", 1, "gravity", 30.0, 60.0, "poseeval", "data"};
+  EXPECT_NE(ev::study_markdown(with_run).find("this run used the noise model `default`"), std::string::npos);
+  with_run.run->noise = "white:1";
+  EXPECT_EQ(ev::study_markdown(with_run).find("this run used the noise model"), std::string::npos);
   o.sections = {"sensor"};
   EXPECT_THROW(ev::run_study(in, o), imupose::InvalidArgument);
 }
