@@ -84,12 +84,12 @@ void add_options(CLI::App& app, Cli& c) {
   app.add_option("--kernel", c.kernel, "GP kernel: isotropic (the paper's, Eq. 1) | ard")
       ->check(CLI::IsMember({"isotropic", "ard"}));
   ev::StudyOptions& so = c.study;
-  cli::add_integer(app, "--max-train-frames", c.max_train_frames, {1, 1'000'000, "frames"},
+  cli::add_integer(app, "--max-train-frames", c.max_train_frames, {1, cli::kMaxGpFramesPerActivity, "frames"},
                    {"all", "every frame"}, "GP/baseline training frames per activity (even subsample);");
-  cli::add_integer(app, "--svm-frames", so.svm_frames_per_activity, {1, 1'000'000, "frames"},
-                   "SVM training frames per activity;");
+  cli::add_integer(app, "--svm-frames", so.svm_frames_per_activity,
+                   {1, cli::kMaxSvmFramesPerActivity, "frames"}, "SVM training frames per activity;");
   // The same name as posetrain's: a length in frames (posetrain's --window is the weighting mode).
-  cli::add_integer(app, "--window-frames", so.window, {1, 1000, "frames"},
+  cli::add_integer(app, "--window-frames", so.window, {1, cli::kMaxWindowFrames, "frames"},
                    "activity window length w (Eq. 7);");
   cli::add_integer(app, "--threads", c.threads, {1, 1024, ""}, {"all", "one per core"}, "worker threads;");
   cli::add_integer(app, "--max-folds", c.max_folds, {1, 100'000, ""}, {"all", "every take"},

@@ -29,9 +29,6 @@ namespace ic = imupose::cli;
 // Per-activity frame caps when --max-frames is not given: the manifest path subsamples takes of many
 // minutes (the GP is O(M^3)); a CSV is taken whole, as its author prepared it.
 constexpr long kManifestMaxFrames = 500;
-// The largest histogram window: 1000 frames are half a minute at 30 Hz, far beyond any activity
-// transition, and keep the estimator's per-frame buffers small.
-constexpr std::int64_t kMaxWindowFrames = 1000;
 
 struct Cli {
   std::string csv;
@@ -229,9 +226,9 @@ int main(int argc, char** argv) {
   app.add_option("--window", cli.window,
                  "activity weighting mode stored in the model: histogram (Eq. 7), frame or hmm")
       ->check(CLI::IsMember({"histogram", "frame", "hmm"}));
-  ic::add_integer(app, "--window-frames", cli.window_frames, {1, kMaxWindowFrames, "frames"},
+  ic::add_integer(app, "--window-frames", cli.window_frames, {1, ic::kMaxWindowFrames, "frames"},
                   "length w of the activity window (Eq. 7) stored in the model;");
-  ic::add_integer(app, "--svm-frames", cli.svm_frames, {1, 1'000'000, ""},
+  ic::add_integer(app, "--svm-frames", cli.svm_frames, {1, ic::kMaxSvmFramesPerActivity, "frames"},
                   "with --manifest: SVM training frames per activity;")
       ->needs(manifest_opt);
   ic::add_integer(app, "--seed", cli.seed, {0, INT64_MAX, ""}, "with --manifest: noise seed;")
@@ -254,8 +251,8 @@ int main(int argc, char** argv) {
   ic::add_integer(app, "--restarts", cli.restarts, {0, 100, ""},
                   "extra optimiser runs from perturbed starts (best NLL wins);");
   auto* max_frames_opt =
-      ic::add_integer(app, "--max-frames", cli.max_frames, {1, 100'000'000, "frames"}, {"all", "every frame"},
-                      "cap on GP training frames per activity, evenly spaced;");
+      ic::add_integer(app, "--max-frames", cli.max_frames, {1, ic::kMaxGpFramesPerActivity, "frames"},
+                      {"all", "every frame"}, "cap on GP training frames per activity, evenly spaced;");
   max_frames_opt->default_str(std::to_string(kManifestMaxFrames) + " with --manifest, all with --csv");
   app.add_flag("--no-classifier", cli.no_classifier, "do not train the activity SVM");
   ic::add_integer(app, "--svm-folds", cli.svm_folds, {2, 50, ""},

@@ -131,7 +131,7 @@ TEST_F(ToolInputs, PosetrainMaxFramesSpellsAllAndShowsItsDefault) {
   write_csv("train.csv");
   r = run({POSETRAIN_EXE, "--csv", path("train.csv"), "--out", path("m.imp"), "--max-frames", "-1"});
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_THAT(r.output, HasSubstr("expected an integer in [1, 100000000] frames, or 'all' (every frame)"));
+  EXPECT_THAT(r.output, HasSubstr("expected an integer in [1, 20000] frames, or 'all' (every frame)"));
   r = run({POSETRAIN_EXE, "--csv", path("train.csv"), "--out", path("m.imp"), "--max-frames", "all",
            "--max-iterations", "20"});
   EXPECT_EQ(r.exit_code, 0) << r.output;
