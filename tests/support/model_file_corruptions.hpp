@@ -4,6 +4,7 @@
 // behind the CRCs (dimensions, NaN, kinds, offsets) are reached.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <limits>
@@ -188,6 +189,12 @@ inline std::vector<std::pair<std::string, Bytes>> corrupt_model_files(const Byte
     put_u64(neg, secs[1].offset + secs[1].size - 8, bits);  // last L entry is a diagonal element
     fix_checksums(neg);
     add("negative_cholesky_diagonal", neg);
+    Bytes tiny = good;
+    const double subnormal = 6.6e-312;  // positive and finite, but no factor of this kernel: var = NaN
+    std::memcpy(&bits, &subnormal, 8);
+    put_u64(tiny, secs[1].offset + secs[1].size - 8, bits);
+    fix_checksums(tiny);
+    add("tiny_cholesky_diagonal", tiny);
   }
   {
     Bytes b = good;
@@ -198,6 +205,19 @@ inline std::vector<std::pair<std::string, Bytes>> corrupt_model_files(const Byte
     put_u32(g, secs[1].entry, 1);  // a GP payload labelled metadata
     fix_checksums(g);
     add("gp_labelled_metadata", g);
+  }
+  {
+    // The site list {l_wrist, r_ankle} becomes {l_wrist, l_wrist}: a model poseserver could never feed.
+    Bytes b = good;
+    const std::string from = std::string("\x07\0\0\0", 4) + "r_ankle";
+    const auto first = b.begin() + static_cast<std::ptrdiff_t>(secs[0].offset);
+    const auto at =
+        std::search(first, first + static_cast<std::ptrdiff_t>(secs[0].size), from.begin(), from.end());
+    if (at != first + static_cast<std::ptrdiff_t>(secs[0].size)) {
+      std::memcpy(&*(at + 4), "l_wrist", 7);
+      fix_checksums(b);
+      add("duplicate_sensor_site", b);
+    }
   }
   {
     Bytes b = good;

@@ -10,7 +10,9 @@
 #include <Eigen/Core>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
+#include <vector>
 
 #include "imupose/core/error.hpp"
 
@@ -32,11 +34,34 @@ struct Standardizer {
     return s;
   }
 
+  /// Largest |feature| accepted: squared differences (|Δ| ≤ 2e100) summed over any realistic number of
+  /// rows stay finite, so mean and scale cannot overflow. Orientation features are radians or unit
+  /// gravity components; anything near this bound is a broken recording, not a measurement.
+  static constexpr double kMaxMagnitude = 1e100;
+
+  /// Throws InvalidArgument naming the first entry of `x` (row, column or `names[column]`) that is NaN,
+  /// Inf or beyond ±kMaxMagnitude; `who` starts the message. Callers run it before any expensive work.
+  static void check_inputs(const Eigen::Ref<const Eigen::MatrixXd>& x, const std::string& who,
+                           const std::vector<std::string>& names = {}) {
+    for (Eigen::Index c = 0; c < x.cols(); ++c)
+      for (Eigen::Index r = 0; r < x.rows(); ++r) {
+        const double v = x(r, c);
+        if (std::isfinite(v) && std::abs(v) <= kMaxMagnitude) continue;
+        const std::string column = static_cast<std::size_t>(c) < names.size()
+                                       ? "feature '" + names[static_cast<std::size_t>(c)] + "'"
+                                       : "feature column " + std::to_string(c);
+        char value[32];
+        std::snprintf(value, sizeof value, "%.6g", v);
+        throw InvalidArgument(who + ": row " + std::to_string(r) + ", " + column + " is " + value +
+                              "; features must be finite with |x| <= 1e100");
+      }
+  }
+
   /// Fits mean and scale per column of `x` (rows are samples); `enable = false` gives identity(x.cols()).
   static Standardizer fit(const Eigen::Ref<const Eigen::MatrixXd>& x, bool enable = true) {
     if (!enable) return identity(x.cols());
     if (x.rows() < 1) throw InvalidArgument("Standardizer::fit: no rows");
-    if (!x.allFinite()) throw InvalidArgument("Standardizer::fit: input contains NaN or Inf");
+    check_inputs(x, "Standardizer::fit");
     Standardizer s;
     s.enabled = true;
     s.mean = x.colwise().mean().transpose();

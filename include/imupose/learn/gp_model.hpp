@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -73,6 +74,38 @@ struct GpModel {
       throw InvalidArgument(who + "non-finite values");
     if ((chol_lower.diagonal().array() <= 0.0).any())
       throw InvalidArgument(who + "Cholesky factor has a non-positive diagonal");
+    for (Eigen::Index i = 0; i < m; ++i) {
+      const std::string problem = cholesky_pivot_problem(i);
+      if (!problem.empty()) throw InvalidArgument(who + problem);
+    }
+  }
+
+  /// Relative rounding allowance on the upper pivot bound, and the smallest pivot ratio accepted when
+  /// γ² + jitter gives no usable floor (a condition number of K beyond 1e30 means no digit of K⁻¹ is
+  /// right in double precision).
+  static constexpr double kPivotUpperSlack = 1e-6;
+  static constexpr double kMinPivotRatio = 1e-30;
+
+  /// L_ii² is the Schur complement of K's leading block, so in exact arithmetic it lies between K's
+  /// smallest and largest eigenvalue bounds: γ² + jitter ≤ L_ii² ≤ K_ii = α² + γ² + jitter (Eq. 1's
+  /// diagonal plus the noise term). A factor outside these bounds does not belong to this θ (a corrupt
+  /// file: a diagonal of 6.6e-312 made every variance NaN). The bounds allow for the rounding of the
+  /// factorisation (about ε·M·s, covered by 1e-12·s up to M ≈ 5000) and a factor 2 on the floor; never
+  /// below kMinPivotRatio·s. Returns "" when L(i, i) is within them, else the problem.
+  [[nodiscard]] std::string cholesky_pivot_problem(Eigen::Index i) const {
+    const double floor = std::exp(2.0 * params.log_gamma) + jitter;
+    const double s = std::exp(2.0 * params.log_alpha) + floor;
+    const double hi = s * (1.0 + kPivotUpperSlack);
+    const double lo = std::max(0.5 * floor - 1e-12 * s, kMinPivotRatio * s);
+    const double l = chol_lower(i, i);
+    if (l * l >= lo && l * l <= hi) return {};
+    char buf[240];
+    std::snprintf(
+        buf, sizeof buf,
+        "Cholesky factor diagonal L(%ld,%ld) = %.3g: its square must lie in [%.3g, %.3g] "
+        "(gamma^2 + jitter .. alpha^2 + gamma^2 + jitter); the factor does not belong to this kernel",
+        static_cast<long>(i), static_cast<long>(i), l, lo, hi);
+    return buf;
   }
 };
 

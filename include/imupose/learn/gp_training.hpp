@@ -141,16 +141,30 @@ inline SeKernelParams initial_params(const Eigen::MatrixXd& xs, const Eigen::Mat
   return SeKernelParams::isotropic(alpha, median(dist), gamma);
 }
 
+/// Steps of the jitter ladder before giving up: the default ladder (1e-10 → 1e-4, ×10) needs 7; the cap
+/// keeps the loop finite whatever the options say (a ratio max/start of 1e300 would be 300 steps).
+inline constexpr int kMaxJitterSteps = 40;
+
 /// Factorises K = K_f + (γ² + jitter)·I, stepping jitter through the ladder of GpTrainOptions.
-/// Returns the jitter used; throws NumericalError beyond the bound.
+/// Returns the jitter used; throws NumericalError beyond the bound, after kMaxJitterSteps, or when
+/// s = α² + γ² is not a finite positive number (then no jitter bound is meaningful and ×10 would
+/// never exceed an infinite one).
 inline double factorize_with_jitter(const SeKernelParams& p, const Eigen::MatrixXd& xs, double first_jitter,
                                     const GpTrainOptions& opt, Eigen::MatrixXd& chol,
                                     const std::string& who) {
-  const Eigen::MatrixXd k = se_kernel_matrix(p, xs);
   const double s = std::exp(2.0 * p.log_alpha) + std::exp(2.0 * p.log_gamma);
-  double jitter = first_jitter;
   const double max_jitter = opt.relative_jitter_max * s;
-  while (true) {
+  if (!std::isfinite(s) || !(s > 0.0) || !std::isfinite(max_jitter) || !std::isfinite(first_jitter) ||
+      first_jitter < 0.0)
+    throw NumericalError(who + ": kernel diagonal alpha^2 + gamma^2 = " + std::to_string(s) + " (alpha " +
+                         std::to_string(std::exp(p.log_alpha)) + ", gamma " +
+                         std::to_string(std::exp(p.log_gamma)) +
+                         ") is not a finite positive number; lower min_gamma or rescale the targets");
+  if (!(opt.relative_jitter_start > 0.0) || !(opt.relative_jitter_max >= opt.relative_jitter_start))
+    throw InvalidArgument(who + ": jitter ladder needs 0 < relative_jitter_start <= relative_jitter_max");
+  const Eigen::MatrixXd k = se_kernel_matrix(p, xs);
+  double jitter = first_jitter;
+  for (int step = 0;; ++step) {
     chol = k;
     chol.diagonal().array() += jitter;
     Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Lower> llt(chol);
@@ -159,11 +173,12 @@ inline double factorize_with_jitter(const SeKernelParams& p, const Eigen::Matrix
       return jitter;
     }
     const double next = jitter == 0.0 ? opt.relative_jitter_start * s : jitter * 10.0;
-    if (next > max_jitter * (1 + 1e-12))
+    if (next > max_jitter * (1 + 1e-12) || step >= kMaxJitterSteps)
       throw NumericalError(who + ": Cholesky factorisation of K failed even with jitter " +
                            std::to_string(jitter) + " (bound " + std::to_string(max_jitter) +
                            " = relative_jitter_max " + std::to_string(opt.relative_jitter_max) +
-                           " x (alpha^2 + gamma^2)); inputs may be duplicated with gamma ~ 0");
+                           " x (alpha^2 + gamma^2), " + std::to_string(step + 1) +
+                           " attempts); inputs may be duplicated with gamma ~ 0");
     jitter = next;
   }
 }

@@ -65,7 +65,7 @@ struct Model {
 
   /// Throws InvalidArgument unless the model is complete and consistent: at least one activity, unique
   /// non-empty activity names, equal dimensions across activities, each GP valid, names (when given)
-  /// matching the dimensions, finite sample rate >= 0.
+  /// matching the dimensions and each listed once, sensor sites unique, finite sample rate >= 0.
   void validate() const {
     if (activities.empty()) throw InvalidArgument("Model: no activity GP");
     for (std::size_t i = 0; i < activities.size(); ++i) {
@@ -86,6 +86,9 @@ struct Model {
     if (!md.feature_names.empty() && static_cast<Eigen::Index>(md.feature_names.size()) != input_dim())
       throw InvalidArgument("Model: " + std::to_string(md.feature_names.size()) + " feature names for " +
                             std::to_string(input_dim()) + " inputs");
+    require_unique(md.sensor_sites, "sensor site");
+    require_unique(md.feature_names, "feature name");
+    require_unique(md.joint_names, "joint name");
     if (!md.joint_names.empty() && static_cast<Eigen::Index>(md.joint_names.size()) != output_dim())
       throw InvalidArgument("Model: " + std::to_string(md.joint_names.size()) + " joint names for " +
                             std::to_string(output_dim()) + " outputs");
@@ -104,6 +107,17 @@ struct Model {
           throw InvalidArgument("Model: classifier class '" + name + "' has no activity GP");
     }
     if (window) window->validate();
+  }
+
+  /// Throws InvalidArgument naming the first empty or repeated entry of `names`: a site (or feature)
+  /// listed twice would make frame assembly wait for a reading that never comes under its own name.
+  static void require_unique(const std::vector<std::string>& names, const std::string& what) {
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      if (names[i].empty()) throw InvalidArgument("Model: " + what + " " + std::to_string(i) + " is empty");
+      for (std::size_t j = 0; j < i; ++j)
+        if (names[j] == names[i])
+          throw InvalidArgument("Model: " + what + " '" + names[i] + "' appears twice");
+    }
   }
 };
 

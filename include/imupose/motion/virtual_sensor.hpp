@@ -92,6 +92,18 @@ inline constexpr std::array<BodySite, 4> kAllSites{BodySite::kLeftWrist, BodySit
   throw InvalidArgument("sensor layout with " + std::to_string(sensors) + " sensors: expected 4, 3 or 2");
 }
 
+/// Throws InvalidArgument for an empty layout or a site listed twice: the feature vector would hold the
+/// same sensor twice, and a model trained on it could never be fed by poseserver (which serves each
+/// site by exactly one input).
+inline void validate_layout(const std::vector<BodySite>& layout) {
+  if (layout.empty()) throw InvalidArgument("sensor layout: no sites selected");
+  for (std::size_t i = 0; i < layout.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (layout[i] == layout[j])
+        throw InvalidArgument("sensor layout: site '" + std::string(site_name(layout[i])) +
+                              "' is listed twice");
+}
+
 /// Names of the sites of a layout, in order.
 [[nodiscard]] inline std::vector<std::string> site_names(const std::vector<BodySite>& layout) {
   std::vector<std::string> out;
@@ -270,10 +282,12 @@ struct SitePlacement {
 
 /// Virtual sensors for a layout on a skeleton. `placements` may override the joint or mounting of some
 /// sites (others use the defaults). With a `reference` pose the mounting is anatomical_mounting(),
-/// else default_mounting(). Throws InvalidArgument naming the site when a site cannot be placed.
+/// else default_mounting(). Throws InvalidArgument naming the site when a site cannot be placed, and
+/// for a layout validate_layout() refuses.
 [[nodiscard]] inline std::vector<VirtualSensor> make_virtual_sensors(
     const Skeleton& skeleton, const std::vector<BodySite>& layout,
     const std::vector<SitePlacement>& placements = {}, const Pose* reference = nullptr) {
+  validate_layout(layout);
   Eigen::Vector3d left = Eigen::Vector3d::UnitX();
   if (reference != nullptr) left = body_left_direction(skeleton, *reference);
   std::vector<VirtualSensor> out;

@@ -42,5 +42,29 @@ TEST(Standardizer, RejectsBadInput) {
   EXPECT_THROW(bad.validate(), InvalidArgument);
 }
 
+TEST(Standardizer, AbsurdMagnitudesAreNamedBeforeFitting) {
+  // 1e300 used to overflow the squared deviations to an infinite scale, caught only much later.
+  Eigen::MatrixXd x = Eigen::MatrixXd::Ones(4, 2);
+  x(2, 1) = 1e300;
+  try {
+    (void)Standardizer::fit(x);
+    FAIL() << "expected InvalidArgument";
+  } catch (const InvalidArgument& e) {
+    EXPECT_STREQ(
+        e.what(),
+        "Standardizer::fit: row 2, feature column 1 is 1e+300; features must be finite with |x| <= 1e100");
+  }
+  try {
+    Standardizer::check_inputs(x, "train", {"a.pitch", "a.roll"});
+    FAIL() << "expected InvalidArgument";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("row 2, feature 'a.roll' is 1e+300"), std::string::npos) << e.what();
+  }
+  x(2, 1) = -Standardizer::kMaxMagnitude;  // the bound itself is accepted
+  const Standardizer s = Standardizer::fit(x);
+  EXPECT_TRUE(s.scale.allFinite());
+  EXPECT_NO_THROW(s.validate());
+}
+
 }  // namespace
 }  // namespace imupose

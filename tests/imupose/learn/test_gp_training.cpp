@@ -118,6 +118,40 @@ TEST(GpTraining, DuplicatedInputsNeedJitterWhichIsReported) {
   EXPECT_THROW(train_gp("dup", x, y, opt), NumericalError);
 }
 
+TEST(GpTraining, JitterLadderTerminatesForAnyOptions) {
+  GpData dat = smooth_data(10, 2, 2, 0.0, 2);
+  Eigen::MatrixXd x(20, 2), y(20, 2);
+  x << dat.x, dat.x;
+  y << dat.y, dat.y;
+  // γ_min = 1e200: α² + γ² overflows to inf, so an infinite bound was never exceeded by ×10 steps.
+  GpTrainOptions huge;
+  huge.min_gamma = 1e200;
+  try {
+    (void)train_gp("dup", x, y, huge);
+    FAIL() << "expected NumericalError";
+  } catch (const NumericalError& e) {
+    EXPECT_NE(std::string(e.what()).find("not a finite positive number"), std::string::npos) << e.what();
+  }
+  // A ladder of 600 decades is cut at kMaxJitterSteps attempts.
+  GpTrainOptions wide;
+  wide.optimize = false;
+  wide.initial = SeKernelParams::isotropic(1.0, 1.0, 1e-12);
+  wide.relative_jitter_start = 1e-300;
+  wide.relative_jitter_max = 1e300;
+  try {
+    (void)train_gp("dup", x, y, wide);
+    FAIL() << "expected NumericalError";
+  } catch (const NumericalError& e) {
+    EXPECT_NE(std::string(e.what()).find(std::to_string(detail::kMaxJitterSteps + 1) + " attempts"),
+              std::string::npos)
+        << e.what();
+  }
+  GpTrainOptions inverted;
+  inverted.relative_jitter_start = 1e-2;
+  inverted.relative_jitter_max = 1e-4;
+  EXPECT_THROW(train_gp("dup", x, y, inverted), InvalidArgument);
+}
+
 TEST(GpTraining, GammaLowerBoundHolds) {
   // Clean, densely sampled smooth data: the ML fit drives γ towards 0.
   Eigen::MatrixXd x(80, 1), y(80, 2);

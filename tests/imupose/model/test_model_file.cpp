@@ -150,6 +150,8 @@ TEST(ModelFile, SpecificMessages) {
       {"overlapping_sections", "overlapping the previous section"},
       {"unknown_required_section", "required but not known"},
       {"negative_cholesky_diagonal", "non-positive diagonal"},
+      {"tiny_cholesky_diagonal", "Cholesky factor diagonal L(5,5) = 6.6e-312: its square must lie in"},
+      {"duplicate_sensor_site", "sensor site 'l_wrist' appears twice"},
       {"huge_string_count", "string count"},
       {"reserved_header_nonzero", "reserved header field"},
       {"undefined_flag_bit", "undefined flag bits"},

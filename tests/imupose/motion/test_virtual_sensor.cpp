@@ -49,6 +49,17 @@ TEST(VirtualSensor, SiteNamesAndLayouts) {
   EXPECT_EQ(site_names(sensor_layout(2)), (std::vector<std::string>{"left_wrist", "right_shin"}));
 }
 
+TEST(VirtualSensor, LayoutsListEachSiteOnce) {
+  EXPECT_NO_THROW(validate_layout(sensor_layout(4)));
+  try {
+    validate_layout({BodySite::kLeftWrist, BodySite::kLeftWrist});
+    FAIL() << "expected InvalidArgument";
+  } catch (const InvalidArgument& e) {
+    EXPECT_STREQ(e.what(), "sensor layout: site 'left_wrist' is listed twice");
+  }
+  EXPECT_THROW(validate_layout({}), InvalidArgument);
+}
+
 TEST(VirtualSensor, FindsJointsByName) {
   const Skeleton s = make_skeleton();
   EXPECT_EQ(find_site_joint(s, BodySite::kLeftWrist), 1);

@@ -60,10 +60,21 @@ inline std::vector<std::string> read_strings(ByteReader& r) {
 
 inline ModelMetadata decode_metadata(ByteReader& r) {
   ModelMetadata md;
-  md.feature_names = read_strings(r);
+  // Name lists must be unique (Model::validate), checked here too so the message names the byte.
+  auto unique_names = [&r](const char* what) {
+    const std::size_t at = r.position();
+    std::vector<std::string> names = read_strings(r);
+    try {
+      Model::require_unique(names, what);
+    } catch (const InvalidArgument& e) {
+      r.fail_at(at, e.what());
+    }
+    return names;
+  };
+  md.feature_names = unique_names("feature name");
   md.feature_representation = r.str(kMaxModelString);
-  md.sensor_sites = read_strings(r);
-  md.joint_names = read_strings(r);
+  md.sensor_sites = unique_names("sensor site");
+  md.joint_names = unique_names("joint name");
   md.body_model = r.str(kMaxModelString);
   md.units = r.str(kMaxModelString);
   const std::size_t at = r.position();
@@ -217,6 +228,10 @@ inline GpModel decode_gp(ByteReader& r) {
       const std::size_t at = r.position();
       g.chol_lower(i, c) = r.finite_f64("Cholesky factor L");
       if (c == i && g.chol_lower(i, c) <= 0) r.fail_at(at, "Cholesky factor L has a non-positive diagonal");
+      if (c == i) {
+        const std::string problem = g.cholesky_pivot_problem(i);
+        if (!problem.empty()) r.fail_at(at, problem);
+      }
     }
   }
   return g;
