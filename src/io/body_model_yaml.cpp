@@ -46,6 +46,7 @@ std::optional<EulerOrder> euler_order(YamlReader& r, const YamlNode& n, const st
 
 ReferenceRotation reference_rotation(YamlReader& r, const YamlNode& e, const std::string& key) {
   ReferenceRotation rr;
+  if (e.is_map()) r.check_keys(e, key, {"joint", "wxyz", "order", "degrees"});
   rr.joint = r.string(e["joint"], key + ".joint", Need::kRequired).value_or("");
   if (!e["wxyz"].is_none()) {
     if (const auto v = r.numbers(e["wxyz"], key + ".wxyz", 4)) {
@@ -68,6 +69,7 @@ ReferenceRotation reference_rotation(YamlReader& r, const YamlNode& e, const std
 
 BodyJoint body_joint(YamlReader& r, const YamlNode& j, const std::string& key) {
   BodyJoint bj;
+  if (j.is_map()) r.check_keys(j, key, {"name", "chain", "skeleton", "order", "dofs"});
   bj.name = r.string(j["name"], key + ".name", Need::kRequired).value_or("");
   if (const auto chain = r.string(j["chain"], key + ".chain", Need::kRequired)) {
     if (const auto c = parse_chain(*chain)) {
@@ -98,6 +100,7 @@ BodyJoint body_joint(YamlReader& r, const YamlNode& j, const std::string& key) {
   for (std::size_t k = 0; k < dofs.size(); ++k) {
     const std::string dk = idx(key + ".dofs", k);
     BodyDof d;
+    if (dofs[k].is_map()) r.check_keys(dofs[k], dk, {"name", "component"});
     d.name = r.string(dofs[k]["name"], dk + ".name", Need::kRequired).value_or("");
     if (const auto c = r.integer(dofs[k]["component"], dk + ".component", Need::kRequired)) {
       d.component = *c;
@@ -113,6 +116,8 @@ BodyJoint body_joint(YamlReader& r, const YamlNode& j, const std::string& key) {
 BodyModel parse(const YamlNode& root, const std::string& source) {
   YamlReader r("body model " + source, YamlReader::Mode::kCollect);
   BodyModel m;
+  if (root.is_map())
+    r.check_keys(root, "", {"name", "description", "length_scale", "up_axis", "reference_pose", "joints"});
   m.name = r.string(root["name"], "name", Need::kRequired).value_or("");
   m.description = r.string(root["description"], "description").value_or("");
   if (const auto scale = r.number(root["length_scale"], "length_scale", Need::kRequired)) {

@@ -120,6 +120,8 @@ TabularData to_tabular(const CsvTable& table, bool require_targets) {
     throw FormatError(table.path + ":1: no feature columns (expected columns named x:<feature>)");
   if (require_targets && y_cols.empty())
     throw FormatError(table.path + ":1: no target columns (expected columns named y:<joint dof>)");
+  if (table.rows.empty())
+    throw FormatError(table.path + ": no data rows after the header line (the file has no frames)");
   const int act_col = table.column("activity");
   const int seq_col = table.column("sequence");
   data.has_activity = act_col >= 0;

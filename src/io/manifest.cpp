@@ -117,6 +117,7 @@ Manifest parse_manifest(const std::string& path, const std::string& data_root_ov
   YamlReader r(label, YamlReader::Mode::kCollect);
   if (!root.is_map())
     r.fail("(top level)", "found " + root.kind() + ", expected a map with an 'entries' list");
+  r.check_keys(root, "", {"name", "data_root", "body_model_dir", "min_frames", "activities", "entries"});
   Manifest m;
   m.path = path;
   const std::string dir = fs::path(path).parent_path().string();
@@ -138,6 +139,9 @@ Manifest parse_manifest(const std::string& path, const std::string& data_root_ov
         ++index;
         continue;
       }
+      r.check_keys(node, key,
+                   {"file", "actor", "activity", "skeleton", "body_model", "sensor_log", "sequence",
+                    "first_frame", "last_frame"});
       ManifestEntry e;
       e.index = index;
       e.file = required_text(r, node, key, "file");
@@ -250,7 +254,7 @@ Manifest load_manifest(const std::string& path, const ManifestOptions& options,
   if (problems.empty()) return m;
   if (!options.skip_bad)
     throw InvalidArgument("manifest " + path + ": " + std::to_string(problems.size()) +
-                          " problem(s) (use --skip-bad to drop bad entries):" + join_lines(problems));
+                          " problem(s) (fix or remove the entries named):" + join_lines(problems));
   // Drop every entry named in a problem (problems are prefixed "entries[i] ").
   std::vector<ManifestEntry> kept;
   for (const ManifestEntry& e : m.entries) {

@@ -31,15 +31,20 @@ NoiseParams load_noise_params(const std::string& path) {
     }
   }
   constexpr double kDeg = kPi / 180.0;
+  // Each key's range is checked in the file's own unit, so a problem names the key as written
+  // (white_sd_deg: -3 is "-3 out of range 0 .. 180", not a radian value of another name).
   struct Field {
     double* value;
     double scale;
+    double lo, hi;
   };
-  const std::map<std::string, Field> fields{
-      {"white_sd_deg", {&p.white_sd, kDeg}},       {"bias_sd_deg", {&p.bias_sd, kDeg}},
-      {"bias_tau_s", {&p.bias_tau, 1.0}},          {"yaw_walk_deg_per_sqrt_s", {&p.yaw_walk, kDeg}},
-      {"quantum_deg", {&p.quantum, kDeg}},         {"dropout_rate_hz", {&p.dropout_rate, 1.0}},
-      {"dropout_mean_s", {&p.dropout_mean_s, 1.0}}};
+  const std::map<std::string, Field> fields{{"white_sd_deg", {&p.white_sd, kDeg, 0.0, 180.0}},
+                                            {"bias_sd_deg", {&p.bias_sd, kDeg, 0.0, 180.0}},
+                                            {"bias_tau_s", {&p.bias_tau, 1.0, 1e-3, 1e6}},
+                                            {"yaw_walk_deg_per_sqrt_s", {&p.yaw_walk, kDeg, 0.0, 180.0}},
+                                            {"quantum_deg", {&p.quantum, kDeg, 0.0, 90.0}},
+                                            {"dropout_rate_hz", {&p.dropout_rate, 1.0, 0.0, 1000.0}},
+                                            {"dropout_mean_s", {&p.dropout_mean_s, 1.0, 0.0, 3600.0}}};
   std::set<std::string> known{"base"};
   for (const auto& f : fields) known.insert(f.first);
   r.check_keys(root, "", known);
@@ -47,7 +52,7 @@ NoiseParams load_noise_params(const std::string& path) {
   for (const std::string& key : root.keys()) {
     const auto it = fields.find(key);
     if (it == fields.end()) continue;
-    if (const auto v = r.number(root[key], key, YamlReader::Need::kRequired))
+    if (const auto v = r.number(root[key], key, YamlReader::Need::kRequired, it->second.lo, it->second.hi))
       *it->second.value = *v * it->second.scale;
   }
   r.throw_if_problems();

@@ -2,7 +2,10 @@
 
 #include <opencv2/core.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <utility>
 
@@ -22,6 +25,20 @@ struct YamlNode::Impl {
 };
 
 namespace {
+
+// A YAML file beyond this is not a configuration, manifest or body model: refuse it before parsing.
+constexpr std::size_t kMaxYamlBytes = std::size_t{16} << 20U;
+// Messages quote at most this many bytes of the input they complain about.
+constexpr std::size_t kMaxEchoBytes = 80;
+
+/// `text` for a message: at most kMaxEchoBytes, control and non-ASCII bytes shown as '?'.
+std::string excerpt(const std::string& text) {
+  std::string out = text.substr(0, kMaxEchoBytes);
+  for (char& c : out)
+    if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f) c = '?';
+  if (text.size() > kMaxEchoBytes) out += "...";
+  return out;
+}
 
 const cv::FileNode& node_of(const std::shared_ptr<const YamlNode::Impl>& impl) {
   static const cv::FileNode kNone;
@@ -91,7 +108,7 @@ std::string YamlNode::kind() const {
   if (is_none()) return "nothing";
   if (is_map()) return "a map";
   if (is_seq()) return "a sequence of " + std::to_string(size()) + (size() == 1 ? " item" : " items");
-  if (is_string()) return "the string '" + as_string() + "'";
+  if (is_string()) return "the string '" + excerpt(as_string()) + "'";
   if (is_int()) return "the integer " + std::to_string(as_int());
   if (is_real()) return "the number " + format_double(as_double());
   return "an unknown node";
@@ -109,15 +126,47 @@ std::string YamlNode::scalar_text() const {
   return {};
 }
 
-YamlDocument YamlDocument::open_file(const std::string& path, const std::string& label) {
-  auto storage = std::make_shared<detail::YamlStorage>();
-  try {
-    storage->fs.open(path, cv::FileStorage::READ | cv::FileStorage::FORMAT_YAML);
-  } catch (const cv::Exception& e) {
-    throw FormatError(label + ": not a valid YAML file: " + e.what());
+namespace {
+
+// OpenCV's parser reports "(<line>): <what>" in the exception's function field and its own internal
+// function name in the error field; only the line and the description mean something to a user.
+std::string describe_parse_error(const cv::Exception& e) {
+  const std::string& where = e.func;
+  const auto close = where.find("): ");
+  std::string what;
+  if (!where.empty() && where.front() == '(' && close != std::string::npos)
+    what = "line " + where.substr(1, close - 1) + ": " + where.substr(close + 3);
+  else
+    what = e.err;
+  return "not a valid YAML file (" + excerpt(what) + ")";
+}
+
+}  // namespace
+
+std::string read_yaml_text(const std::string& path, const std::string& label) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    throw FormatError(label + ": is a directory, expected a YAML file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FormatError(label + ": cannot open '" + path + "' for reading");
+  std::string text;
+  char buf[1 << 16];
+  while (in.read(buf, sizeof buf) || in.gcount() > 0) {
+    text.append(buf, static_cast<std::size_t>(in.gcount()));
+    if (text.size() > kMaxYamlBytes)
+      throw FormatError(label + ": larger than " + std::to_string(kMaxYamlBytes >> 20U) +
+                        " MiB; not a configuration file");
   }
-  if (!storage->fs.isOpened()) throw FormatError(label + ": not a valid YAML file");
-  return YamlDocument(std::move(storage));
+  if (in.bad()) throw FormatError(label + ": cannot read '" + path + "'");
+  if (text.find('\0') != std::string::npos)
+    throw FormatError(label + ": binary data (NUL bytes), expected a YAML text file");
+  return text;
+}
+
+YamlDocument YamlDocument::open_file(const std::string& path, const std::string& label) {
+  // One reader for files and text: the file is read here and parsed as text, so a file needs no
+  // "%YAML:1.0" line either, and FileStorage never opens (or warns about) a path itself.
+  return parse_text(read_yaml_text(path, label), label);
 }
 
 YamlDocument YamlDocument::parse_text(const std::string& text, const std::string& label) {
@@ -127,7 +176,7 @@ YamlDocument YamlDocument::parse_text(const std::string& text, const std::string
   try {
     storage->fs.open(yaml, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
   } catch (const cv::Exception& e) {
-    throw FormatError(label + ": not a valid YAML file: " + e.what());
+    throw FormatError(label + ": " + describe_parse_error(e));
   }
   if (!storage->fs.isOpened()) throw FormatError(label + ": not a valid YAML file");
   return YamlDocument(std::move(storage));
@@ -275,13 +324,54 @@ bool YamlReader::sequence(const YamlNode& n, const std::string& key, Need need) 
   return false;
 }
 
+namespace {
+
+/// Edit distance with adjacent transpositions (optimal string alignment): "activites" and
+/// "frist_frame" are one edit from the keys they misspell.
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::vector<std::size_t>> d(a.size() + 1, std::vector<std::size_t>(b.size() + 1));
+  for (std::size_t i = 0; i <= a.size(); ++i) d[i][0] = i;
+  for (std::size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i)
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t cost = a[i - 1] == b[j - 1] ? 0 : 1;
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+    }
+  return d[a.size()][b.size()];
+}
+
+/// The allowed key closest to `name` when it is a likely typo (at most 2 edits, and fewer edits than
+/// half the key's length), else "".
+std::string closest_key(const std::string& name, const std::set<std::string>& allowed) {
+  constexpr std::size_t kMaxTypoLength = 64;  // the table is quadratic: no suggestion for long keys
+  if (name.size() > kMaxTypoLength) return {};
+  std::string best;
+  std::size_t best_distance = 3;
+  for (const auto& a : allowed) {
+    const std::size_t dist = edit_distance(name, a);
+    if (dist < best_distance && 2 * dist < a.size()) {
+      best = a;
+      best_distance = dist;
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
 void YamlReader::check_keys(const YamlNode& map, const std::string& key,
                             const std::set<std::string>& allowed) {
   for (const std::string& name : map.keys()) {
     if (allowed.count(name) != 0) continue;
     std::string list;
     for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-    problem(key.empty() ? name : key + "." + name, "unknown key (expected one of: " + list + ")");
+    const std::string guess = closest_key(name, allowed);
+    const std::string shown = excerpt(name);
+    problem(key.empty() ? shown : key + "." + shown,
+            "unknown key (" + (guess.empty() ? "" : "did you mean '" + guess + "'? ") +
+                "expected one of: " + list + ")");
   }
 }
 

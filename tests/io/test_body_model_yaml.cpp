@@ -107,6 +107,15 @@ TEST(BodyModelYaml, ErrorsNameFileAndKeys) {
   expect_format_error(
       replace(replace(valid_yaml(), "chain: left_arm", "chain: tail"), "up_axis: Y", "up_axis: W"),
       {"2 problem(s)", "joints[4].chain: 'tail', expected torso", "up_axis: 'W', expected Y or Z"});
+  // Unknown keys anywhere, with a suggestion for a typo.
+  expect_format_error(replace(valid_yaml(), "up_axis: Y", "up_axsi: Y"),
+                      {"up_axsi: unknown key (did you mean 'up_axis'?"});
+  expect_format_error(replace(valid_yaml(), "name: s1b, component: 1", "name: s1b, compnent: 1"),
+                      {"joints[1].dofs[1].compnent: unknown key (did you mean 'component'?"});
+  expect_format_error(replace(valid_yaml(), "chain: left_arm, skeleton", "chain: left_arm, skeletn"),
+                      {"joints[4].skeletn: unknown key (did you mean 'skeleton'?"});
+  expect_format_error(replace(valid_yaml(), "{ joint: s1, order", "{ joint: s1, ordre"),
+                      {"reference_pose[1].ordre: unknown key (did you mean 'order'?"});
   // Structural: 34 dofs.
   expect_format_error(replace(valid_yaml(), ", { name: p2, component: 2 }", ""), {"bad.yaml", "has 34 dofs"});
   // Not YAML at all.

@@ -59,6 +59,12 @@ TEST(CsvTable, MissingColumnsAreNamed) {
   EXPECT_THAT(error_of("x:a,activity\n1,\n", false), HasSubstr("('activity') is empty"));
 }
 
+TEST(CsvTable, HeaderWithoutRowsNamesTheFile) {
+  EXPECT_EQ(error_of("x:a,y:b\n"), "in.csv: no data rows after the header line (the file has no frames)");
+  EXPECT_EQ(error_of("x:a\n\n", false),
+            "in.csv: no data rows after the header line (the file has no frames)");
+}
+
 TEST(CsvTable, SelectFeaturesReordersAndListsAllMissing) {
   const auto data = to_tabular(parse_csv("x:b,x:a\n1,2\n", "p.csv"), false);
   const Eigen::MatrixXd x = select_features(data, {"a", "b"}, "p.csv");

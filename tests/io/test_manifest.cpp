@@ -181,6 +181,43 @@ TEST_F(ManifestTest, EmptyAndMistypedValuesNameTheirKey) {
   EXPECT_EQ(m.entries[0].skeleton, "tiny");
 }
 
+TEST_F(ManifestTest, UnknownKeysAreProblemsWithASuggestion) {
+  // Typos used to be ignored: `activites` meant "any activity", `frist_frame` meant frame 0.
+  const std::string p =
+      manifest("  - { file: \"walk/a.bvh\", actor: x, activity: walk, skeleton: tiny, frist_frame: 10 }\n",
+               "activites: [ walk ]\n");
+  const std::string msg = parse_error(p);
+  EXPECT_THAT(msg, HasSubstr("manifest " + p + ": 2 problem(s):"));
+  EXPECT_THAT(msg,
+              HasSubstr("  - activites: unknown key (did you mean 'activities'? expected one of: activities, "
+                        "body_model_dir, data_root, entries, min_frames, name)"));
+  EXPECT_THAT(msg, HasSubstr("  - entries[0].frist_frame: unknown key (did you mean 'first_frame'?"));
+  // Far from every key: no guess.
+  EXPECT_THAT(parse_error(manifest("  - { file: \"walk/a.bvh\", actor: x, activity: walk, skeleton: tiny }\n",
+                                   "colour: blue\n")),
+              HasSubstr("colour: unknown key (expected one of:"));
+}
+
+TEST_F(ManifestTest, ContentProblemsSuggestNoMissingOption) {
+  try {
+    (void)load_manifest(
+        manifest("  - { file: \"walk/none.bvh\", actor: x, activity: walk, skeleton: tiny }\n"));
+    FAIL() << "expected InvalidArgument";
+  } catch (const InvalidArgument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("1 problem(s) (fix or remove the entries named):"));
+    EXPECT_THAT(e.what(), ::testing::Not(HasSubstr("--skip-bad")));
+  }
+}
+
+TEST_F(ManifestTest, TheYamlDirectiveIsOptional) {
+  const fs::path p = root_ / "man" / "bare.yaml";
+  std::ofstream(p) << "data_root: \"../data\"\nbody_model_dir: \"../body\"\nentries:\n"
+                      "  - { file: \"walk/a.bvh\", actor: x, activity: walk, skeleton: tiny }\n";
+  const Manifest m = load_manifest(p.string());
+  ASSERT_EQ(m.entries.size(), 1U);
+  EXPECT_EQ(m.entries[0].actor, "x");
+}
+
 TEST_F(ManifestTest, DeclaredFrames) {
   EXPECT_EQ(bvh_declared_frames((root_ / "data" / "walk" / "a.bvh").string()), 40);
   EXPECT_THROW((void)bvh_declared_frames((root_ / "data" / "walk" / "not.bvh").string()), FormatError);

@@ -56,8 +56,20 @@ TEST(NoiseYaml, UnknownKeysAndBadValuesListed) {
     EXPECT_THAT(e.what(), HasSubstr("noise file " + list + ": (top level): found a sequence of 2 items"));
   }
   std::remove(list.c_str());
-  const std::string q = write_temp("%YAML:1.0\n---\nwhite_sd_deg: -1\n");
-  EXPECT_THROW((void)load_noise_params(q), InvalidArgument);
+  std::remove(p.c_str());
+}
+
+TEST(NoiseYaml, RangesNameTheKeyAndTheValueAsWritten) {
+  // Used to be reported as "'white_sd' ... got -0.052360": another key's name, in radians.
+  const std::string q = write_temp("white_sd_deg: -3\ndropout_rate_hz: 1e9\n");
+  try {
+    (void)load_noise_params(q);
+    FAIL();
+  } catch (const FormatError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("noise file " + q + ": 2 problem(s):"));
+    EXPECT_THAT(e.what(), HasSubstr("white_sd_deg: value -3 out of range, expected 0 .. 180"));
+    EXPECT_THAT(e.what(), HasSubstr("dropout_rate_hz: value 1e+09 out of range, expected 0 .. 1000"));
+  }
   std::remove(q.c_str());
 }
 

@@ -19,6 +19,7 @@ namespace imupose::io {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 using Need = YamlReader::Need;
 
 YamlNode root_of(const std::string& text) {
@@ -70,13 +71,39 @@ TEST(YamlDocument, FilesAreReadAsTheyAre) {
   EXPECT_TRUE(root["name"]["inner"].is_none());  // a scalar has no keys
 }
 
-TEST(YamlDocument, FilesNeedTheDirective) {
-  // FileStorage decides a file's format from its first line, so a file (unlike text) must start with
-  // "%YAML:1.0"; manifests and noise files have always needed it.
+TEST(YamlDocument, FilesAndTextAreReadAlike) {
+  // One reader for every tool: a file without "%YAML:1.0" is accepted as text is (poseserver's
+  // config always was; manifests and noise files were refused with OpenCV's message).
   const std::string bare = write_temp("bare", "a: 1\n");
-  EXPECT_THAT(message_of([&] { (void)YamlDocument::open_file(bare, "noise file b"); }),
-              HasSubstr("noise file b: not a valid YAML file"));
+  EXPECT_EQ(YamlDocument::open_file(bare, "noise file b").root()["a"].as_int(), 1);
   std::remove(bare.c_str());
+}
+
+TEST(YamlDocument, ParserTextIsGivenContext) {
+  const std::string msg = message_of([] { (void)root_of("a: 1\nb: [1, 2\nc: 3\n"); });
+  EXPECT_EQ(msg, "t.yaml: not a valid YAML file (line 4: Incorrect indentation)");
+  EXPECT_THAT(msg, Not(HasSubstr("OpenCV")));
+  EXPECT_THAT(msg, Not(HasSubstr("in function")));
+}
+
+TEST(YamlDocument, NonFilesAreNamed) {
+  const auto dir = std::filesystem::temp_directory_path();
+  EXPECT_EQ(message_of([&] { (void)YamlDocument::open_file(dir.string(), "config d"); }),
+            "config d: is a directory, expected a YAML file");
+  EXPECT_EQ(
+      message_of([&] { (void)YamlDocument::open_file((dir / "imupose_no_such.yaml").string(), "config m"); }),
+      "config m: cannot open '" + (dir / "imupose_no_such.yaml").string() + "' for reading");
+  const std::string binary = write_temp("binary", std::string("a: \x01\x02\0\xff\n", 8));
+  EXPECT_EQ(message_of([&] { (void)YamlDocument::open_file(binary, "config b"); }),
+            "config b: binary data (NUL bytes), expected a YAML text file");
+  std::remove(binary.c_str());
+}
+
+TEST(YamlReader, EchoedValuesAreShortAndPrintable) {
+  const std::string longer(500, 'v');
+  YamlReader r("t.yaml");
+  const std::string msg = message_of([&] { (void)r.number(root_of("k: " + longer + "\n")["k"], "k"); });
+  EXPECT_EQ(msg, "t.yaml: k: found the string '" + std::string(80, 'v') + "...', expected a number");
 }
 
 TEST(YamlNode, KindsForMessages) {

@@ -42,7 +42,8 @@ struct TabularData {
 };
 
 /// Extracts x:/y: columns. `require_targets`: at least one y: column must exist. Throws FormatError
-/// naming file, line and column for a non-numeric or non-finite cell, and for missing x: columns.
+/// naming file, line and column for a non-numeric or non-finite cell, for missing x: columns and for a
+/// table without data rows.
 TabularData to_tabular(const CsvTable& table, bool require_targets);
 
 /// Picks the named feature columns (in that order) from a tabular file, so a model's feature order

@@ -1,6 +1,6 @@
 // Dataset manifests: which recordings make up a training/evaluation set.
 //
-// A manifest is YAML (read with io/yaml_reader.hpp; the file must start with the %YAML directive):
+// A manifest is YAML (read with io/yaml_reader.hpp; the %YAML directive is optional):
 //
 //   %YAML:1.0
 //   ---
@@ -22,7 +22,8 @@
 // clean-up of leading reference-pose frames.
 //
 // Loading reports ALL problems at once: structural ones (not a mapping, missing or mistyped keys) as
-// one FormatError ("manifest <path>: N problem(s):" and one "<key>: found ..., expected ..." each); content
+// one FormatError ("manifest <path>: N problem(s):" and one "<key>: found ..., expected ..." each; a key not
+// listed above is "unknown key (did you mean ...?)", at the top level and in entries); content
 // problems (missing/unreadable file, unknown activity or skeleton, a take shorter than the minimum, a bad
 // frame range) as one InvalidArgument, or, with skip_bad, as warnings with the bad entries dropped.
 #pragma once

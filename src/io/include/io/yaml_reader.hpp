@@ -68,10 +68,15 @@ class YamlNode {
   std::shared_ptr<const Impl> impl_;
 };
 
-/// A parsed YAML document. Syntax errors become FormatErrors "<label>: not a valid YAML file: ...".
+/// The text of the YAML file at `path`, checked before parsing: FormatError "<label>: ..." for a
+/// directory, a file that cannot be opened or read, one larger than 16 MiB, or binary data (NUL bytes).
+[[nodiscard]] std::string read_yaml_text(const std::string& path, const std::string& label);
+
+/// A parsed YAML document. Syntax errors become FormatErrors "<label>: not a valid YAML file (line N:
+/// what)": the parser's description and line, never its internal function names or version banner.
 class YamlDocument {
  public:
-  /// Parses the file at `path` as it is (FileStorage requires the "%YAML:1.x" directive of a file).
+  /// Reads the file with read_yaml_text() and parses it like text (the "%YAML:1.0" line is optional).
   [[nodiscard]] static YamlDocument open_file(const std::string& path, const std::string& label);
   /// Parses YAML text; the "%YAML:1.0" directive FileStorage needs is added when the text lacks it.
   [[nodiscard]] static YamlDocument parse_text(const std::string& text, const std::string& label);
