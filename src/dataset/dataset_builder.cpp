@@ -221,6 +221,7 @@ SequenceData build_entry(const io::ManifestEntry& entry, const SynthesisOptions&
 
 TrainingSet build_training_set(const std::vector<io::ManifestEntry>& entries, const SynthesisOptions& options,
                                const BuildProgress& progress) {
+  validate_layout(options.layout);  // before any file is read
   TrainingSet set;
   set.representation = options.representation;
   set.sites = site_names(options.layout);

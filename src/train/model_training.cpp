@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "imupose/core/error.hpp"
+#include "imupose/core/standardizer.hpp"
 
 namespace imupose::train {
 namespace {
@@ -30,6 +31,34 @@ std::string fmt_double(double v, int precision = 4) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*g", precision, v);
   return buf;
+}
+
+std::string feature_label(const ModelMetadata& metadata, Eigen::Index c) {
+  const auto k = static_cast<std::size_t>(c);
+  return k < metadata.feature_names.size() ? "feature '" + metadata.feature_names[k] + "'"
+                                           : "feature column " + std::to_string(c);
+}
+
+/// Degenerate inputs train "successfully" to γ ≈ 0 and a classifier below chance, so they are refused
+/// before any fit: a feature that never changes carries no information (a dead sensor or a broken
+/// column), and an activity whose frames all have the same features gives its GP nothing to regress on.
+void reject_degenerate_features(const Eigen::MatrixXd& x, const std::vector<std::string>& names,
+                                const std::vector<std::vector<Eigen::Index>>& rows_of,
+                                const ModelMetadata& metadata) {
+  for (Eigen::Index c = 0; c < x.cols(); ++c)
+    if (x.col(c).maxCoeff() == x.col(c).minCoeff())
+      throw InvalidArgument("training data: " + feature_label(metadata, c) + " has the same value " +
+                            fmt_double(x(0, c), 6) + " in all " + std::to_string(x.rows()) +
+                            " frames; a constant input carries no information (dead sensor or wrong "
+                            "column?)");
+  for (std::size_t a = 0; a < names.size(); ++a) {
+    const auto& rows = rows_of[a];
+    bool all_equal = true;
+    for (std::size_t i = 1; i < rows.size() && all_equal; ++i) all_equal = x.row(rows[i]) == x.row(rows[0]);
+    if (all_equal)
+      throw InvalidArgument("training data: activity '" + names[a] + "': all " + std::to_string(rows.size()) +
+                            " frames have identical features; its GP would have nothing to learn");
+  }
 }
 
 }  // namespace
@@ -57,7 +86,10 @@ TrainResult train_model(const TrainingFrames& frames, const ModelMetadata& metad
   if (frames.y.rows() != n)
     throw InvalidArgument("training data: " + std::to_string(n) + " feature rows but " +
                           std::to_string(frames.y.rows()) + " target rows");
+  if (n == 0) throw InvalidArgument("training data: no frames");
   if (frames.y.cols() < 1) throw InvalidArgument("training data: no target columns");
+  Standardizer::check_inputs(frames.x, "training data", metadata.feature_names);
+  if (!frames.y.allFinite()) throw InvalidArgument("training data: a joint angle is NaN or Inf");
   if (!frames.activity.empty() && static_cast<Eigen::Index>(frames.activity.size()) != n)
     throw InvalidArgument("training data: activity labels for " + std::to_string(frames.activity.size()) +
                           " frames, expected " + std::to_string(n));
@@ -86,6 +118,7 @@ TrainResult train_model(const TrainingFrames& frames, const ModelMetadata& metad
     if (rows_of[a].size() < 2)
       throw InvalidArgument("activity '" + names[a] + "' has " + std::to_string(rows_of[a].size()) +
                             " frame(s); a GP needs at least 2");
+  reject_degenerate_features(frames.x, names, rows_of, metadata);
 
   TrainResult result;
   result.model.metadata = metadata;

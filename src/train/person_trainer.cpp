@@ -40,6 +40,9 @@ PersonTrainResult train_person_model(const std::string& manifest_path, const Per
   auto report = [&](const std::string& stage, const std::string& item, int done, int total) {
     if (progress) progress(TrainProgress{stage, item, done, total});
   };
+  std::vector<BodySite> layout;
+  for (const auto& s : o.sites) layout.push_back(parse_site(s));
+  if (!layout.empty()) validate_layout(layout);  // a duplicate site is refused before any loading
   io::ManifestOptions mo;
   mo.data_root = o.data_root;
   const io::Manifest manifest = io::load_manifest(manifest_path, mo);
@@ -68,10 +71,7 @@ PersonTrainResult train_person_model(const std::string& manifest_path, const Per
   so.noise = o.noise;
   so.seed = o.seed;
   so.rate_hz = o.rate_hz;
-  if (!o.sites.empty()) {
-    so.layout.clear();
-    for (const auto& s : o.sites) so.layout.push_back(parse_site(s));
-  }
+  if (!layout.empty()) so.layout = layout;
   const dataset::TrainingSet set = dataset::build_training_set(
       entries, so,
       [&](int done, int total, const io::ManifestEntry& e) { report("load", e.sequence, done, total); });

@@ -61,4 +61,40 @@ TEST(ModelTraining, NoCapUsesEveryFrame) {
   EXPECT_EQ(r.report.classifier->frames_per_class, (std::vector<Eigen::Index>{90, 50}));
 }
 
+/// The InvalidArgument message of training on `f`, or "(trained)".
+std::string training_error(const train::TrainingFrames& f, const ModelMetadata& md = {}) {
+  try {
+    (void)train::train_model(f, md, fast_options());
+  } catch (const InvalidArgument& e) {
+    return e.what();
+  }
+  return "(trained)";
+}
+
+TEST(ModelTraining, DegenerateDataIsRefusedBeforeAnyFit) {
+  // These trained silently to gamma = 1e-14 and a classifier below chance, or failed after seconds.
+  train::TrainingFrames constant = two_activities();
+  constant.x.col(1).setConstant(0.25);
+  ModelMetadata md;
+  md.feature_names = {"left_wrist.pitch", "left_wrist.roll"};
+  EXPECT_EQ(training_error(constant, md),
+            "training data: feature 'left_wrist.roll' has the same value 0.25 in all 140 frames; a constant "
+            "input carries no information (dead sensor or wrong column?)");
+  train::TrainingFrames identical = two_activities();
+  for (Eigen::Index r = 0; r < 90; ++r) identical.x.row(r) << 0.5, -0.5;  // every walk frame the same
+  EXPECT_EQ(training_error(identical),
+            "training data: activity 'walk': all 90 frames have identical features; its GP would have "
+            "nothing to learn");
+  train::TrainingFrames huge = two_activities();
+  huge.x(17, 0) = 1e300;
+  EXPECT_EQ(training_error(huge),
+            "training data: row 17, feature column 0 is 1e+300; features must be finite with |x| <= 1e100");
+  train::TrainingFrames none = two_activities();
+  none.x.resize(0, 2);
+  none.y.resize(0, 3);
+  none.activity.clear();
+  none.sequence.clear();
+  EXPECT_EQ(training_error(none), "training data: no frames");
+}
+
 }  // namespace

@@ -66,7 +66,8 @@ using ProgressFn = std::function<void(const std::string& stage, const std::strin
 
 /// Groups frames by activity (first-appearance order), fits one GP each and, with >= 2 activities, the
 /// one-vs-all SVM on all frames (folds grouped by sequence when sequences are given). `metadata` is
-/// copied into the model. Throws InvalidArgument for unusable data (sizes, NaN, an activity with < 2
+/// copied into the model. Throws InvalidArgument for unusable data before any fit (no frames, sizes, NaN,
+/// |x| > Standardizer::kMaxMagnitude, a constant feature, an activity whose frames are all identical, < 2
 /// frames); GP numerical failures propagate as NumericalError naming the activity.
 TrainResult train_model(const TrainingFrames& frames, const ModelMetadata& metadata,
                         const TrainOptions& options, const ProgressFn& progress = {});
