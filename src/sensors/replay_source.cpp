@@ -25,6 +25,24 @@ int find_site(const std::vector<std::string>& sites, const std::string& name) {
   return -1;
 }
 
+/// Every named site must have records: a configured site that a log never serves leaves the daemon
+/// without frames forever (only `missing_mask` in the log would say why).
+void require_every_site(const std::string& path, const std::vector<std::string>& sites,
+                        const std::vector<ReplayRecord>& records, const std::string& found) {
+  std::vector<bool> seen(sites.size(), false);
+  for (const ReplayRecord& r : records) seen[static_cast<std::size_t>(r.site)] = true;
+  for (std::size_t i = 0; i < sites.size(); ++i)
+    if (!sites[i].empty() && !seen[i])
+      throw FormatError(path + ": no rows for site '" + sites[i] + "' (the log has " + found + ")");
+}
+
+std::string list_or_none(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  if (out.size() > 80) out = out.substr(0, 80) + "...";
+  return out.empty() ? "no sites" : "sites " + out;
+}
+
 }  // namespace
 
 std::vector<ReplayRecord> load_sensor_log_csv(const std::string& path,
@@ -33,12 +51,7 @@ std::vector<ReplayRecord> load_sensor_log_csv(const std::string& path,
   // or *_deg columns too, line:column errors), so what posesynth writes is what the daemon replays.
   const io::SensorLog log = io::read_sensor_log(path);
   std::vector<int> to_configured(log.sites.size(), -1);
-  bool any = false;
-  for (std::size_t k = 0; k < log.sites.size(); ++k) {
-    to_configured[k] = find_site(sites, log.sites[k]);
-    any = any || to_configured[k] >= 0;
-  }
-  if (!any) throw FormatError(path + ": no rows for any configured site");
+  for (std::size_t k = 0; k < log.sites.size(); ++k) to_configured[k] = find_site(sites, log.sites[k]);
   std::vector<ReplayRecord> out;
   out.reserve(log.samples.size());
   for (const SiteSample& s : log.samples) {
@@ -50,6 +63,7 @@ std::vector<ReplayRecord> load_sensor_log_csv(const std::string& path,
     r.ypr = s.ypr;
     out.push_back(r);
   }
+  require_every_site(path, sites, out, list_or_none(log.sites));
   // Times increase per site (checked by the reader); sites logged in blocks are merged into one clock.
   std::stable_sort(out.begin(), out.end(),
                    [](const ReplayRecord& a, const ReplayRecord& b) { return a.utime < b.utime; });
@@ -87,6 +101,7 @@ std::vector<ReplayRecord> load_sensor_frames_lcm_log(const std::string& path, co
   if (out.empty())
     throw FormatError(path + ": no imupose.sensor_frame_t samples for the configured sites on channel " +
                       channel);
+  require_every_site(path, sites, out, "samples of other sites on channel " + channel);
   std::stable_sort(out.begin(), out.end(),
                    [](const ReplayRecord& a, const ReplayRecord& b) { return a.utime < b.utime; });
   return out;
@@ -98,6 +113,8 @@ ReplaySource::ReplaySource(std::string name, std::vector<ReplayRecord> records, 
   if (records_.empty()) throw InvalidArgument(name_ + ": no records to replay");
   if (!(speed_ >= 0.0) || !std::isfinite(speed_))
     throw InvalidArgument(name_ + ": speed must be >= 0 (0 = as fast as possible)");
+  if (loop_ && speed_ == 0.0)
+    throw InvalidArgument(name_ + ": loop needs speed > 0 (as fast as possible, forever, never idles)");
   for (std::size_t i = 1; i < records_.size(); ++i)
     if (records_[i].utime < records_[i - 1].utime)
       throw InvalidArgument(name_ + ": record times decrease at " + std::to_string(i));
@@ -106,6 +123,7 @@ ReplaySource::ReplaySource(std::string name, std::vector<ReplayRecord> records, 
       records_.size() > 1 ? std::max<std::int64_t>(1, dur / static_cast<std::int64_t>(records_.size() - 1))
                           : 1;
   span_ = dur + period;
+  if (loop_) span_ = std::max(span_, static_cast<std::int64_t>(std::ceil(kMinLoopPassUs * speed_)));
 }
 
 void ReplaySource::open() {

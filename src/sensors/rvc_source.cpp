@@ -66,6 +66,7 @@ SourceCounters RvcSource::counters() const noexcept {
   s.skipped_bytes = c.skipped_bytes;
   s.read_errors = read_errors_;
   s.reconnects = reconnects_;
+  s.lost_packets = c.lost_packets;
   return s;
 }
 

@@ -1,5 +1,7 @@
 #include "server/builtin_source_factories.hpp"
 
+#include <utility>
+
 #include "imupose/core/error.hpp"
 #include "sensors/replay_source.hpp"
 #include "sensors/rvc_source.hpp"
@@ -62,11 +64,20 @@ std::unique_ptr<SensorSource> make_rvc_serial(const SourceSpec& s, const sensors
                                               s.site_indices[0], clock);
 }
 
+/// speed (0 .. 1000, 0 = as fast as possible) and loop (0/1) of replay and lcm_log; speed 0 and loop 1
+/// together would replay forever without ever idling.
+std::pair<double, bool> replay_timing(const SourceSpec& s) {
+  const double speed = s.get_double("speed", 1.0, 0.0, 1000.0);
+  const int loop = s.get_int("loop", 0, 0, 1);
+  if (loop == 1 && speed == 0.0)
+    s.fail("loop", "loop: 1 needs speed > 0 (at speed 0 a looping replay would never idle)");
+  return {speed, loop == 1};
+}
+
 std::unique_ptr<SensorSource> make_replay(const SourceSpec& s, const sensors::Clock& clock) {
   allow_keys(s, {"path", "speed", "loop"});
   if (s.get("path").empty()) s.fail("path", "missing (expected the sensor log CSV)");
-  const double speed = s.get_double("speed", 1.0, 0.0, 1000.0);
-  const int loop = s.get_int("loop", 0, 0, 1);
+  const auto [speed, loop] = replay_timing(s);
   // The log names sites; keep those this entry serves, mapped to their global index.
   std::vector<sensors::ReplayRecord> rec;
   try {
@@ -74,15 +85,14 @@ std::unique_ptr<SensorSource> make_replay(const SourceSpec& s, const sensors::Cl
   } catch (const Error& e) {
     s.fail("path", e.what());
   }
-  return std::make_unique<sensors::ReplaySource>("replay:" + s.get("path"), std::move(rec), speed, loop == 1,
+  return std::make_unique<sensors::ReplaySource>("replay:" + s.get("path"), std::move(rec), speed, loop,
                                                  clock);
 }
 
 std::unique_ptr<SensorSource> make_lcm_log(const SourceSpec& s, const sensors::Clock& clock) {
   allow_keys(s, {"path", "channel", "speed", "loop"});
   if (s.get("path").empty()) s.fail("path", "missing (expected an LCM log file)");
-  const double speed = s.get_double("speed", 1.0, 0.0, 1000.0);
-  const int loop = s.get_int("loop", 0, 0, 1);
+  const auto [speed, loop] = replay_timing(s);
   std::vector<sensors::ReplayRecord> rec;
   try {
     rec = sensors::load_sensor_frames_lcm_log(s.get("path"), s.get("channel", "IMUPOSE_SENSORS"),
@@ -90,7 +100,7 @@ std::unique_ptr<SensorSource> make_lcm_log(const SourceSpec& s, const sensors::C
   } catch (const Error& e) {
     s.fail("path", e.what());
   }
-  return std::make_unique<sensors::ReplaySource>("lcm_log:" + s.get("path"), std::move(rec), speed, loop == 1,
+  return std::make_unique<sensors::ReplaySource>("lcm_log:" + s.get("path"), std::move(rec), speed, loop,
                                                  clock);
 }
 

@@ -1,13 +1,13 @@
 #include "server/config.hpp"
 
 #include <cmath>
-#include <fstream>
 #include <set>
-#include <sstream>
+#include <tuple>
 
 #include "imupose/core/angles.hpp"
 #include "imupose/core/error.hpp"
 #include "io/yaml_reader.hpp"
+#include "server/lcm_url.hpp"
 
 namespace imupose::server {
 
@@ -66,9 +66,9 @@ ServerConfig parse_server_config(const std::string& yaml, const std::string& pat
   const YamlNode root = io::YamlDocument::parse_text(yaml, path).root();
   YamlReader r(path);
   if (!root.is_map()) fail(path, "(top level)", "expected a map of keys");
-  r.check_keys(
-      root, "",
-      {"model", "sites", "sensors", "output", "lcm", "timeouts", "calibration", "latency", "log_level"});
+  r.check_keys(root, "",
+               {"model", "sites", "sensors", "output", "lcm", "timeouts", "calibration", "latency",
+                "log_level", "on_replay_end"});
 
   ServerConfig c;
   c.path = path;
@@ -79,6 +79,11 @@ ServerConfig parse_server_config(const std::string& yaml, const std::string& pat
           c.log_level) == 0)
     fail(path, "log_level",
          "'" + c.log_level + "', expected trace, debug, info, warn, error, critical or off");
+
+  const std::string on_end = r.string(root["on_replay_end"], "on_replay_end").value_or("exit");
+  if (on_end != "exit" && on_end != "keep_running")
+    fail(path, "on_replay_end", "found " + root["on_replay_end"].kind() + ", expected exit or keep_running");
+  c.exit_when_replays_end = on_end == "exit";
 
   if (root["sites"].is_none()) fail(path, "sites", "missing (expected the body sites in model input order)");
   c.sites = r.strings(root["sites"], "sites").value_or(std::vector<std::string>{});
@@ -137,9 +142,10 @@ ServerConfig parse_server_config(const std::string& yaml, const std::string& pat
         sc.params[name] = v.scalar_text();
       }
     }
-    // Paths of file-based inputs are relative to the config file.
+    // Paths of file-based inputs and of plain ttys (a pty or FIFO next to the config) are relative to
+    // the config file, whatever the daemon's working directory.
     for (const char* p : {"path", "file", "log"})
-      if (sc.has(p) && (sc.type == "replay" || sc.type == "lcm_log"))
+      if (sc.has(p) && (sc.type == "replay" || sc.type == "lcm_log" || sc.type == "rvc_tty"))
         sc.params[p] = resolve_relative(path, sc.params[p]);
     c.sensors.push_back(std::move(sc));
     ++i;
@@ -186,7 +192,21 @@ ServerConfig parse_server_config(const std::string& yaml, const std::string& pat
     text("status_channel", c.lcm.status_channel);
     text("skeleton_channel", c.lcm.skeleton_channel);
     text("calibrate_channel", c.lcm.calibrate_channel);
-    if (c.lcm.pose_channel.empty()) fail(path, "lcm.pose_channel", "empty, expected a channel name");
+    if (const std::string problem = lcm_url_problem(c.lcm.url); !problem.empty())
+      fail(path, "lcm.url", problem);
+    // liblcm refuses longer channel names (LCM_MAX_CHANNEL_NAME_LENGTH) at publish time, silently.
+    constexpr std::size_t kMaxChannel = 63;
+    for (const auto& [name, value, may_be_empty] :
+         {std::tuple<const char*, const std::string&, bool>{"pose_channel", c.lcm.pose_channel, false},
+          {"sensor_channel", c.lcm.sensor_channel, true},
+          {"status_channel", c.lcm.status_channel, false},
+          {"skeleton_channel", c.lcm.skeleton_channel, false},
+          {"calibrate_channel", c.lcm.calibrate_channel, true}}) {
+      const std::string key = std::string("lcm.") + name;
+      if (value.empty() && !may_be_empty) fail(path, key, "empty, expected a channel name");
+      if (value.size() > kMaxChannel)
+        fail(path, key, std::to_string(value.size()) + " characters, expected 1 .. 63");
+    }
   }
 
   const YamlNode lat = root["latency"];
@@ -251,11 +271,7 @@ ServerConfig parse_server_config(const std::string& yaml, const std::string& pat
 }
 
 ServerConfig load_server_config(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FormatError(path + ": cannot open the config file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return parse_server_config(ss.str(), path);
+  return parse_server_config(io::read_yaml_text(path, path), path);
 }
 
 }  // namespace imupose::server

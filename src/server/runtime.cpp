@@ -4,6 +4,7 @@
 
 #include "imupose/core/error.hpp"
 #include "sensors/source_factory.hpp"
+#include "server/lcm_url.hpp"
 
 namespace imupose::server {
 
@@ -56,7 +57,11 @@ Runtime::Runtime(ServerConfig config, std::unique_ptr<FrameEstimator> estimator)
 std::unique_ptr<Runtime> build_runtime(const std::string& config_path, const ServerOptions& options,
                                        LcmLink::CalibrateHandler on_calibrate) {
   ServerConfig cfg = load_server_config(config_path);
-  if (!options.lcm_url_override.empty()) cfg.lcm.url = options.lcm_url_override;
+  if (!options.lcm_url_override.empty()) {
+    if (const std::string problem = lcm_url_problem(options.lcm_url_override); !problem.empty())
+      throw InvalidArgument("--lcm-url: " + problem);
+    cfg.lcm.url = options.lcm_url_override;
+  }
   std::unique_ptr<FrameEstimator> est = options.loader(cfg.model_path);
   if (!est) throw FormatError(cfg.model_path + ": the model could not be loaded");
   check_model_against_config(est->info(), cfg);

@@ -12,6 +12,7 @@
 
 #include "imupose/core/error.hpp"
 #include "server/cpu_latency.hpp"
+#include "server/log_text.hpp"
 #include "server/loop_wakeup.hpp"
 #include "server/runtime.hpp"
 #include "server/status_report.hpp"
@@ -124,6 +125,7 @@ class Server::Loop {
     // Sensors first (latency), in config order.
     for (std::size_t i = 0; i < r.slots.size(); ++i)
       if (r.slot_ready[i] != 0) read_slot(r, r.slots[i]);
+    note_ended_inputs(r);
     now = opt_.clock->now_us();
     if (r.cfg.output.trigger == TriggerMode::kRate && frame_timer_.due(now)) produce_frame(r, now);
     for (auto& s : r.slots) s.keep_connected(now, *log_);
@@ -194,6 +196,26 @@ class Server::Loop {
                  opt_.cpu_latency_path, error);
   }
 
+  /// Logs each input that has ended (`replay_finished`, once) and, when every input has, stops the
+  /// loop (on_replay_end: exit) or says that it keeps running: a replay without loop that ended would
+  /// otherwise leave a daemon that publishes nothing and logs nothing, forever.
+  void note_ended_inputs(Runtime& r) {
+    if (inputs_ended_) return;
+    bool all = !r.slots.empty();
+    for (auto& s : r.slots) {
+      const bool ended = s.note_finished(*log_);
+      all = all && ended;
+    }
+    if (!all) return;
+    inputs_ended_ = true;
+    if (r.cfg.exit_when_replays_end) {
+      log_->info("inputs_ended action=shutdown frames_published={}", stats_.frames_published);
+      stop_ = true;
+    } else {
+      log_->info("inputs_ended action=keep_running (on_replay_end: keep_running)");
+    }
+  }
+
   void read_slot(Runtime& r, SourceSlot& s) noexcept {
     if (s.source().state() != sensors::SourceState::kOpen) return;
     r.samples.clear();
@@ -259,7 +281,7 @@ class Server::Loop {
 
   void finish_calibration(Runtime& r) noexcept {
     if (!r.calibration.last_error().empty()) {
-      log_->error("calibration_failed reason=\"{}\" offsets=unchanged", r.calibration.last_error());
+      log_->error("calibration_failed reason=\"{}\" offsets=unchanged", one_line(r.calibration.last_error()));
       return;
     }
     ++stats_.calibrations;
@@ -276,7 +298,8 @@ class Server::Loop {
         r.calibration.save(r.cfg.calibration.file, r.cfg.sites);
         log_->info("calibration_saved file={}", r.cfg.calibration.file);
       } catch (const std::exception& e) {
-        log_->error("calibration_save_failed file={} reason=\"{}\"", r.cfg.calibration.file, e.what());
+        log_->error("calibration_save_failed file={} reason=\"{}\"", r.cfg.calibration.file,
+                    one_line(e.what()));
       }
     }
   }
@@ -294,11 +317,12 @@ class Server::Loop {
       fresh = build();
     } catch (const std::exception& e) {
       ++stats_.reload_failures;
-      log_->error("reload_failed reason=\"{}\" keeping=previous_config_and_model", e.what());
+      log_->error("reload_failed reason=\"{}\" keeping=previous_config_and_model", one_line(e.what()));
       return;
     }
     close_all("reload");
     rt_ = std::move(fresh);
+    inputs_ended_ = false;
     ++stats_.reloads;
     last_degraded_ = 0;
     last_unusable_ = false;
@@ -348,6 +372,7 @@ class Server::Loop {
   std::int64_t seq_ = 0;
   std::uint32_t last_degraded_ = 0;
   bool last_unusable_ = false;
+  bool inputs_ended_ = false;  // every input has ended (logged once per runtime)
 };
 
 void block_server_signals() {

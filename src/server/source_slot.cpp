@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "imupose/core/error.hpp"
+#include "server/log_text.hpp"
 
 namespace imupose::server {
 
@@ -22,12 +23,14 @@ void SourceSlot::try_open(std::int64_t now, spdlog::logger& log) {
     }
     ever_open_ = true;
     failing_logged_ = false;
+    reconnecting_ = false;
     backoff_.reset();
   } catch (const Error& e) {
     if (!failing_logged_) {
-      log.warn("sensor_unavailable sensor={} reason=\"{}\" retry=backoff", name_, e.what());
+      log.warn("sensor_unavailable sensor={} reason=\"{}\" retry=backoff", name_, one_line(e.what()));
       failing_logged_ = true;
     }
+    reconnecting_ = true;
     next_retry_ = now + backoff_.after_failure();
   }
 }
@@ -42,6 +45,7 @@ void SourceSlot::keep_connected(std::int64_t now, spdlog::logger& log) {
       failing_logged_ = true;
     }
     source_->close();
+    reconnecting_ = true;
     next_retry_ = now + delay_us;
   } else if (state == sensors::SourceState::kClosed && now >= next_retry_) {
     try_open(now, log);
@@ -57,6 +61,22 @@ void SourceSlot::close(const char* why, spdlog::logger& log) {
       "reconnects={}",
       name_, why, c.bytes, c.packets, c.corrupt_packets, c.skipped_bytes, c.read_errors, c.reconnects);
   source_->close();
+  reconnecting_ = false;
+}
+
+std::int8_t SourceSlot::status_state() const noexcept {
+  if (source_->finished()) return 0;
+  if (source_->state() == sensors::SourceState::kOpen) return 1;
+  return reconnecting_ || source_->state() == sensors::SourceState::kLost ? 2 : 0;
+}
+
+bool SourceSlot::note_finished(spdlog::logger& log) {
+  if (!source_->finished()) return false;
+  if (!finished_logged_) {
+    log.info("replay_finished sensor={} packets={}", name_, source_->counters().packets);
+    finished_logged_ = true;
+  }
+  return true;
 }
 
 double SourceSlot::packet_rate_hz(double dt_s) noexcept {

@@ -19,7 +19,7 @@ imupose::status_t StatusReport::compose(Runtime& r, const ServerStats& stats, st
     std::string sites;
     for (int i : s.sites()) sites += (sites.empty() ? "" : ",") + r.cfg.sites[static_cast<std::size_t>(i)];
     st.site_names.push_back(sites);
-    st.sensor_state.push_back(static_cast<std::int8_t>(s.source().state()));
+    st.sensor_state.push_back(s.status_state());
     st.bytes.push_back(static_cast<std::int64_t>(c.bytes));
     st.packets.push_back(static_cast<std::int64_t>(c.packets));
     st.corrupt_packets.push_back(static_cast<std::int64_t>(c.corrupt_packets));
@@ -27,6 +27,7 @@ imupose::status_t StatusReport::compose(Runtime& r, const ServerStats& stats, st
     st.read_errors.push_back(static_cast<std::int64_t>(c.read_errors));
     st.reconnects.push_back(static_cast<std::int64_t>(c.reconnects));
     st.packet_rate_hz.push_back(s.packet_rate_hz(dt));
+    st.lost_packets.push_back(static_cast<std::int64_t>(c.lost_packets));
   }
   st.frames_published = static_cast<std::int64_t>(stats.frames_published);
   st.frames_degraded = static_cast<std::int64_t>(stats.frames_degraded);

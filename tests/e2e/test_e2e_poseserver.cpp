@@ -12,6 +12,8 @@
 #include <array>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <set>
@@ -484,6 +486,66 @@ TEST_F(E2e, CheckConfigExitCodes) {
   Child missing({daemon_, "--config", dir_ + "nope.yaml", "--check-config"}, dir_ + "c.out", dir_ + "c.err");
   EXPECT_EQ(missing.wait(), 2);
   EXPECT_NE(read_file(dir_ + "c.err").find("nope.yaml"), std::string::npos);
+}
+
+TEST_F(E2e, CheckConfigRejectsWhatWouldFailAtStartUp) {
+  // lcm.url: bogus://x passed --check-config and failed only when the daemon ran.
+  write_config();
+  std::string text = read_file(dir_ + "server.yaml");
+  text.replace(text.find("udpm://239.255.76.67:7667?ttl=0"), 31, "bogus://x");
+  std::ofstream(dir_ + "server.yaml") << text;
+  Child url({daemon_, "--config", dir_ + "server.yaml", "--check-config"}, dir_ + "c.out", dir_ + "c.err");
+  EXPECT_EQ(url.wait(), 2);
+  EXPECT_NE(read_file(dir_ + "c.err").find("server.yaml: lcm.url: unknown provider 'bogus'"),
+            std::string::npos)
+      << read_file(dir_ + "c.err");
+  // A replay whose log has no rows for a configured site: an error at start-up naming the site (it
+  // used to publish nothing forever, logging only missing_mask=0xe).
+  std::ofstream(dir_ + "log.csv")
+      << "utime,site,yaw,pitch,roll\n1000,left_wrist,0,0.1,0\n2000,left_wrist,0,0.1,0\n";
+  std::ofstream(dir_ + "server.yaml")
+      << "model: model.fake\nsites: [left_wrist, right_wrist, left_shin, right_shin]\nsensors:\n"
+         "  - { type: replay, sites: [left_wrist, right_wrist, left_shin, right_shin], path: log.csv }\n";
+  Child replay({daemon_, "--config", dir_ + "server.yaml", "--check-config"}, dir_ + "c.out", dir_ + "c.err");
+  EXPECT_EQ(replay.wait(), 2);
+  EXPECT_NE(read_file(dir_ + "c.err")
+                .find("log.csv: no rows for site 'right_wrist' (the log has sites left_wrist)"),
+            std::string::npos)
+      << read_file(dir_ + "c.err");
+}
+
+TEST_F(E2e, ReplayThatEndsIsLoggedAndTheDaemonExits) {
+  std::ofstream log_csv(dir_ + "log.csv");
+  log_csv << "utime,site,yaw,pitch,roll\n";
+  for (int i = 0; i < 30; ++i)  // 0.3 s of log
+    for (const auto& site : kSites) log_csv << 1'000'000 + 10'000 * i << "," << site << ",0,0.1,0.2\n";
+  log_csv.close();
+  std::ofstream(dir_ + "server.yaml")
+      << "model: model.fake\nsites: [left_wrist, right_wrist, left_shin, right_shin]\nsensors:\n"
+         "  - { type: replay, sites: [left_wrist, right_wrist, left_shin, right_shin], path: log.csv }\n"
+         "lcm: { url: \"udpm://239.255.76.67:7667?ttl=0\" }\n";
+  Child d({daemon_, "--config", dir_ + "server.yaml"}, dir_ + "daemon.out", dir_ + "daemon.err");
+  EXPECT_EQ(d.wait(10.0), 0) << log();
+  EXPECT_EQ(count_of(log(), "replay_finished sensor=replay:" + dir_ + "log.csv packets=120"), 1) << log();
+  EXPECT_EQ(count_of(log(), "inputs_ended action=shutdown"), 1) << log();
+}
+
+TEST_F(E2e, RelativeTtyPathsFollowTheConfigFileNotTheWorkingDirectory) {
+  // The links are dir_/imuN; the config names them relative to itself, the daemon runs elsewhere.
+  std::ofstream c(dir_ + "server.yaml");
+  c << "model: model.fake\nsites: [left_wrist, right_wrist, left_shin, right_shin]\nsensors:\n";
+  for (std::size_t k = 0; k < kSites.size(); ++k)
+    c << "  - { type: rvc_tty, site: " << kSites[k] << ", path: imu" << k << " }\n";
+  c << "lcm: { url: \"udpm://239.255.76.67:7667?ttl=0\" }\n";
+  c.close();
+  ASSERT_EQ(sensors_[0]->link(), dir_ + "imu0");
+  const std::string cwd = std::filesystem::current_path().string();
+  ASSERT_NE(::chdir("/"), -1);
+  start();
+  ASSERT_NE(::chdir(cwd.c_str()), -1);  // the daemon has started in "/"
+  ASSERT_TRUE(wait_more_poses(20)) << log();
+  EXPECT_EQ(count_of(log(), "sensor_unavailable"), 0) << log();
+  EXPECT_EQ(stop_daemon(), 0);
 }
 
 }  // namespace

@@ -69,9 +69,15 @@ TEST(ReplaySource, ScaledSpeed) {
   EXPECT_EQ(out[1].utime, 2500);
 }
 
-TEST(ReplaySource, AsFastAsPossibleKeepsRecordedTimesAndLoops) {
+TEST(ReplaySource, AsFastAsPossibleKeepsRecordedTimes) {
   ManualClock clock(0);
-  ReplaySource src("replay:test", records(), 0.0, true, clock);
+  std::vector<ReplayRecord> many;
+  for (int pass = 0; pass < 20; ++pass)
+    for (auto r : records()) {
+      r.utime += 60'000 * pass;
+      many.push_back(r);
+    }
+  ReplaySource src("replay:test", many, 0.0, false, clock);
   src.open();
   EXPECT_EQ(src.poll_timeout_ms(), 0);
   std::vector<SiteSample> out;
@@ -79,10 +85,43 @@ TEST(ReplaySource, AsFastAsPossibleKeepsRecordedTimesAndLoops) {
   ASSERT_EQ(out.size(), ReplaySource::kBatch);  // bounded batch per call
   EXPECT_EQ(out[0].utime, 1'000'000);
   EXPECT_EQ(out[5].utime, 1'050'000);
-  // The second pass continues after one mean period: times keep increasing.
   EXPECT_EQ(out[6].utime, 1'060'000);
-  for (std::size_t i = 1; i < out.size(); ++i) EXPECT_GT(out[i].utime, out[i - 1].utime);
+  src.read_available(out);
+  EXPECT_EQ(out.size(), many.size());
+  EXPECT_TRUE(src.finished());
+}
+
+TEST(ReplaySource, LoopPassesContinueTheClock) {
+  ManualClock clock(0);
+  ReplaySource src("replay:test", records(), 1.0, true, clock);
+  src.open();
+  std::vector<SiteSample> out;
+  clock.set(60'000);  // one pass = 50 ms of log + one mean period (10 ms)
+  src.read_available(out);
+  ASSERT_EQ(out.size(), 7u);
+  EXPECT_EQ(out[6].utime, 60'000);  // the second pass starts one period after the last record
+  EXPECT_DOUBLE_EQ(out[6].ypr[1], 0.0);
   EXPECT_FALSE(src.finished());
+}
+
+TEST(ReplaySource, LoopingHasAMinimumPeriod) {
+  // A one-row log with loop used to repeat every microsecond: ~1.4 million samples per second.
+  ManualClock clock(0);
+  ReplaySource one("replay:one", {records()[0]}, 1.0, true, clock);
+  one.open();
+  std::vector<SiteSample> out;
+  clock.set(1'000'000);
+  one.read_available(out);
+  EXPECT_EQ(out.size(), static_cast<std::size_t>(1'000'000 / ReplaySource::kMinLoopPassUs + 1));
+  // At speed s the pass is stretched in log time so that it still lasts kMinLoopPassUs of host time.
+  ReplaySource fast("replay:fast", {records()[0]}, 1000.0, true, clock);
+  fast.open();
+  out.clear();
+  clock.advance(1'000'000);
+  fast.read_available(out);
+  EXPECT_EQ(out.size(), static_cast<std::size_t>(1'000'000 / ReplaySource::kMinLoopPassUs + 1));
+  // Looping as fast as possible would never idle.
+  EXPECT_THROW(ReplaySource("replay:spin", records(), 0.0, true, clock), InvalidArgument);
 }
 
 TEST(ReplaySource, RejectsBadInput) {
@@ -139,6 +178,21 @@ TEST(SensorLogCsv, ReadsKnownSitesAndNamesBadLines) {
   std::remove(path.c_str());
 }
 
+TEST(SensorLogCsv, AConfiguredSiteWithoutRowsIsNamed) {
+  // Used to publish nothing forever, logging only missing_mask=0xe.
+  const std::string path =
+      testing::TempDir() + "imupose_sensor_log_sites_" + std::to_string(getpid()) + ".csv";
+  std::ofstream(path) << "utime,site,yaw,pitch,roll\n1000,lfa,0.1,0.2,0.3\n2000,rfa,0,0,0\n";
+  try {
+    (void)load_sensor_log_csv(path, {"lfa", "", "lsh"});  // "" = a site this entry does not serve
+    FAIL() << "expected FormatError";
+  } catch (const FormatError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ": no rows for site 'lsh' (the log has sites lfa, rfa)");
+  }
+  EXPECT_EQ(load_sensor_log_csv(path, {"lfa", ""}).size(), 1U);
+  std::remove(path.c_str());
+}
+
 TEST(LcmLogReplay, SensorFramesFromAnLcmLogBecomeSamples) {
   const std::string path =
       testing::TempDir() + "imupose_sensor_frames_" + std::to_string(getpid()) + ".lcmlog";
@@ -181,6 +235,12 @@ TEST(LcmLogReplay, SensorFramesFromAnLcmLogBecomeSamples) {
   for (std::size_t i = 1; i < r.size(); ++i) EXPECT_GE(r[i].utime, r[i - 1].utime);
   EXPECT_DOUBLE_EQ(r.back().ypr[0], 0.4);  // a at k = 4: yaw 0.1 * 4
   EXPECT_THROW(load_sensor_frames_lcm_log(path, "NOTHING", {"a", "b"}), FormatError);
+  try {
+    (void)load_sensor_frames_lcm_log(path, "IMUPOSE_SENSORS", {"a", "b", "c"});
+    FAIL() << "expected FormatError";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find(": no rows for site 'c'"), std::string::npos) << e.what();
+  }
   EXPECT_THROW(load_sensor_frames_lcm_log(path + ".missing", "IMUPOSE_SENSORS", {"a"}), FormatError);
   std::remove(path.c_str());
 }

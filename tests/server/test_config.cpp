@@ -117,11 +117,32 @@ TEST(ServerConfig, ErrorsNameTheKey) {
        "latency.cpu_dma_latency_us: value -2 out of range"},
       {replace(g, "cpu_dma_latency_us: 20", "cpu_dma_us: 20"), "latency.cpu_dma_us: unknown key"},
       {"model: [1, 2\n", "test.yaml: not a valid YAML file"},
+      // Passed --check-config and failed only at start-up (liblcm: provider "bogus" not found).
+      {replace(g, "udpm://239.255.76.67:7667?ttl=0", "bogus://x"),
+       "test.yaml: lcm.url: unknown provider 'bogus' (expected udpm, mpudpm, memq, file or tcpq)"},
+      {replace(g, "udpm://239.255.76.67:7667?ttl=0", "udpm://239.255.76.67:7667?ttl=300"),
+       "lcm.url: ttl '300' out of range, expected 0 .. 255"},
+      {replace(g, "pose_channel: MY_POSE", "pose_channel: " + std::string(64, 'P')),
+       "lcm.pose_channel: 64 characters, expected 1 .. 63"},
+      {g + "on_replay_end: maybe\n",
+       "on_replay_end: found the string 'maybe', expected exit or keep_running"},
+      {g + "on_replay_ends: exit\n", "on_replay_ends: unknown key (did you mean 'on_replay_end'?"},
   };
   for (const auto& c : cases) {
     const std::string m = message_of(c.yaml);
     EXPECT_NE(m.find(c.expect), std::string::npos) << "expected '" << c.expect << "' in: " << m;
   }
+}
+
+TEST(ServerConfig, TtyPathsAreRelativeToTheConfigFile) {
+  // The docs promise it for every relative path; a relative rvc_tty path used to follow the cwd.
+  const ServerConfig c =
+      parse_server_config(replace(kGood, "path: /tmp/pty3", "path: ptys/right"), "/etc/imupose/test.yaml");
+  EXPECT_EQ(c.sensors[3].get("path"), "/etc/imupose/ptys/right");
+  EXPECT_EQ(c.sensors[0].get("path"), "/dev/ttyUSB0");
+  EXPECT_TRUE(c.exit_when_replays_end);
+  EXPECT_FALSE(parse_server_config(std::string(kGood) + "on_replay_end: keep_running\n", "/t.yaml")
+                   .exit_when_replays_end);
 }
 
 TEST(ServerConfig, MissingFileNamesIt) {

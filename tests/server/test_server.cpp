@@ -308,4 +308,95 @@ TEST_F(ServerLcm, RateTriggerOnManualClock) {
   EXPECT_NE(log_stream_->str().find("frames_suspended"), std::string::npos);
 }
 
+TEST_F(ServerLcm, EndedReplayIsLoggedAndStopsTheDaemon) {
+  // A replay without loop that ended used to leave a daemon publishing nothing and logging nothing.
+  Server s(dir_ + "server.yaml", options());
+  EXPECT_EQ(s.run(), 0);  // returns by itself: the only input has ended
+  const std::string log = log_stream_->str();
+  EXPECT_NE(log.find("replay_finished sensor=replay:" + dir_ + "log.csv packets=300"), std::string::npos)
+      << log;
+  EXPECT_NE(log.find("inputs_ended action=shutdown"), std::string::npos) << log;
+  EXPECT_GT(s.stats().frames_published, 0U);
+}
+
+TEST_F(ServerLcm, EndedReplayKeepsRunningWhenConfigured) {
+  write_config("master", "a", "on_replay_end: keep_running\n");
+  Server s(dir_ + "server.yaml", options());
+  s.open_sources();
+  pump(s, 10);
+  EXPECT_FALSE(s.stopping());
+  const std::string log = log_stream_->str();
+  EXPECT_NE(log.find("replay_finished"), std::string::npos);
+  EXPECT_NE(log.find("inputs_ended action=keep_running"), std::string::npos) << log;
+  write_config("master", "a", "on_replay_end: stay\n");
+  EXPECT_THROW(Server(dir_ + "server.yaml", options()), FormatError);
+}
+
+TEST_F(ServerLcm, ReloadFailureIsOneLogLine) {
+  Server s(dir_ + "server.yaml", options());
+  s.open_sources();
+  std::ofstream(dir_ + "server.yaml") << "model: model.fake\nsites: [a, b\nsensors: []\n";  // YAML syntax
+  s.request_reload();
+  pump(s, 1);
+  ASSERT_EQ(s.stats().reload_failures, 1u);
+  std::istringstream lines(log_stream_->str());
+  std::string line;
+  int events = 0;
+  while (std::getline(lines, line)) {
+    if (line.find("reload_failed") == std::string::npos) continue;
+    ++events;
+    EXPECT_NE(line.find("not a valid YAML file (line"), std::string::npos) << line;
+    EXPECT_NE(line.find("keeping=previous_config_and_model"), std::string::npos) << line;
+    EXPECT_EQ(line.find("OpenCV"), std::string::npos) << line;
+  }
+  EXPECT_EQ(events, 1);
+}
+
+/// A source that is open once, then lost with 7 packets missing on the wire, and never comes back.
+class VanishingSource final : public sensors::SensorSource {
+ public:
+  [[nodiscard]] std::string name() const override { return "vanishing"; }
+  void open() override {
+    if (opened_) throw DeviceError("vanishing: unplugged");
+    opened_ = true;
+    state_ = sensors::SourceState::kOpen;
+  }
+  void close() noexcept override { state_ = sensors::SourceState::kClosed; }
+  [[nodiscard]] sensors::SourceState state() const noexcept override { return state_; }
+  [[nodiscard]] int fd() const noexcept override { return -1; }
+  void read_available(std::vector<SiteSample>&) noexcept override {
+    if (state_ != sensors::SourceState::kOpen) return;
+    counters_.lost_packets = 7;
+    ++counters_.read_errors;
+    state_ = sensors::SourceState::kLost;
+  }
+  [[nodiscard]] sensors::SourceCounters counters() const noexcept override { return counters_; }
+
+ private:
+  bool opened_ = false;
+  sensors::SourceState state_ = sensors::SourceState::kClosed;
+  sensors::SourceCounters counters_{};
+};
+
+TEST_F(ServerLcm, StatusShowsAnOutageAndLostPackets) {
+  std::ofstream(dir_ + "server.yaml")
+      << "model: model.fake\nsites: [a, b]\nsensors:\n  - { type: vanishing, sites: [a, b] }\n";
+  ServerOptions o = options();
+  o.source_factories["vanishing"] = [](const sensors::SourceSpec&, const sensors::Clock&) {
+    return std::make_unique<VanishingSource>();
+  };
+  Server s(dir_ + "server.yaml", o);
+  s.open_sources();
+  pump(s, 1);  // read: lost; the slot closes it and waits to reconnect; the first status goes out
+  ASSERT_FALSE(got_.status.empty());
+  ASSERT_EQ(got_.status.back().num_sensors, 1);
+  EXPECT_EQ(got_.status.back().sensor_state[0], 2);  // lost (reconnecting), not "closed"
+  EXPECT_EQ(got_.status.back().lost_packets[0], 7);
+  // Retries fail (backoff): still state 2 a status period later.
+  clock_.advance(1'100'000);
+  pump(s, 1);
+  EXPECT_EQ(got_.status.back().sensor_state[0], 2);
+  EXPECT_NE(log_stream_->str().find("sensor_lost sensor=vanishing read_errors=1"), std::string::npos);
+}
+
 }  // namespace

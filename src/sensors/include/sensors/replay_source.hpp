@@ -27,19 +27,22 @@ struct ReplayRecord {
 };
 
 /// Reads a raw sensor log CSV: header `utime,site,yaw,pitch,roll` (angles in radians, site by name).
-/// Only sites in `sites` are kept (mapped to their index); rows of other sites are skipped. Throws
-/// FormatError naming file and line (bad number, decreasing utime, missing column, no rows left).
+/// Only sites in `sites` are kept (mapped to their index; empty names are not served); rows of other
+/// sites are skipped. Throws FormatError naming file and line (bad number, decreasing utime, missing
+/// column), and naming the site when a site of `sites` has no rows (it would never be served).
 std::vector<ReplayRecord> load_sensor_log_csv(const std::string& path, const std::vector<std::string>& sites);
 
 /// Reads imupose.sensor_frame_t events of `channel` from an LCM log file; a site is emitted when its
-/// sample_utime changes (a held value is not a new sample). Throws FormatError / DeviceError.
+/// sample_utime changes (a held value is not a new sample). Throws FormatError / DeviceError, also
+/// naming a site of `sites` without samples.
 std::vector<ReplayRecord> load_sensor_frames_lcm_log(const std::string& path, const std::string& channel,
                                                      const std::vector<std::string>& sites);
 
 class ReplaySource final : public SensorSource {
  public:
   /// speed: 1 = recorded speed, 2 = twice as fast, 0 = as fast as possible. loop: restart at the end
-  /// (times keep increasing). Throws InvalidArgument on an empty record list or a negative speed.
+  /// (times keep increasing); a pass lasts at least kMinLoopPassUs of host time. Throws
+  /// InvalidArgument on an empty record list, a negative speed, or loop at speed 0 (endless busy work).
   ReplaySource(std::string name, std::vector<ReplayRecord> records, double speed, bool loop,
                const Clock& clock = SystemClock::instance());
 
@@ -53,11 +56,14 @@ class ReplaySource final : public SensorSource {
   [[nodiscard]] SourceCounters counters() const noexcept override { return counters_; }
 
   /// True once every record was emitted (never when looping).
-  [[nodiscard]] bool finished() const noexcept { return finished_; }
+  [[nodiscard]] bool finished() const noexcept override { return finished_; }
   /// Host time record `next` is due (speed > 0).
   [[nodiscard]] std::int64_t next_due() const noexcept;
   /// Records emitted per read_available() call at speed 0.
   static constexpr std::size_t kBatch = 64;
+  /// Shortest host time one pass of a looping replay takes: a one-row log with `loop: 1` would
+  /// otherwise repeat every microsecond (about 1.4 million samples per second).
+  static constexpr std::int64_t kMinLoopPassUs = 10000;
 
  private:
   std::string name_;

@@ -23,6 +23,7 @@ struct SourceCounters {
   std::uint64_t skipped_bytes = 0;    ///< bytes discarded while resynchronising
   std::uint64_t read_errors = 0;      ///< transport errors (EIO, disconnect)
   std::uint64_t reconnects = 0;       ///< successful re-opens after a loss
+  std::uint64_t lost_packets = 0;     ///< packets missing on the wire (gaps in a packet counter), if known
 };
 
 enum class SourceState { kClosed, kOpen, kLost };
@@ -49,6 +50,9 @@ class SensorSource {
   /// transport failure the state becomes kLost.
   virtual void read_available(std::vector<SiteSample>& out) noexcept = 0;
   [[nodiscard]] virtual SourceCounters counters() const noexcept = 0;
+  /// True once the input has ended for good (a replay without loop that emitted its last record); a
+  /// device never ends, it may only be lost.
+  [[nodiscard]] virtual bool finished() const noexcept { return false; }
 };
 
 }  // namespace imupose::sensors

@@ -68,6 +68,9 @@ struct ServerConfig {
   CalibrationConfig calibration;
   LatencyConfig latency;
   std::string log_level = "info";
+  /// on_replay_end: exit (true) stops the daemon once every input has ended (replays without loop);
+  /// keep_running keeps publishing status (and nothing else) until stopped.
+  bool exit_when_replays_end = true;
 
   /// Index of a site name, -1 when unknown.
   [[nodiscard]] int site_index(const std::string& name) const;

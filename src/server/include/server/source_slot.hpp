@@ -64,6 +64,12 @@ class SourceSlot {
   void close(const char* why, spdlog::logger& log);
   /// Packets per second over the `dt_s` since the previous call (status_t.packet_rate_hz).
   double packet_rate_hz(double dt_s) noexcept;
+  /// What status_t.sensor_state reports: 1 open; 2 lost (reconnecting) from a loss or a failed open
+  /// until the next successful open (the source itself is closed meanwhile, so its own state would say
+  /// "closed" and a monitor would never see the outage); 0 closed or ended (a finished replay).
+  [[nodiscard]] std::int8_t status_state() const noexcept;
+  /// Logs `replay_finished` once when the source has ended; true from then on.
+  bool note_finished(spdlog::logger& log);
 
  private:
   std::unique_ptr<sensors::SensorSource> source_;
@@ -74,6 +80,8 @@ class SourceSlot {
   bool failing_logged_ = false;  // the current outage has been logged
   bool ever_open_ = false;
   bool closed_logged_ = false;  // final counters logged (shutdown/reload)
+  bool reconnecting_ = false;   // lost or failed to open, retrying with backoff
+  bool finished_logged_ = false;
   std::uint64_t packets_at_rate_ = 0;
 };
 
