@@ -1,0 +1,5 @@
+model: m.imp
+sites: [a]
+sensors:
+  - { type: rvc_tty, site: a, path: x }
+timeouts: { degraded_ms: nan }

@@ -1,0 +1,3 @@
+model: m.imp
+sites: [a, b
+sensors: []
