@@ -84,9 +84,8 @@ TEST_F(PosetrainData, AbsurdFeatureIsRefusedBeforeTraining) {
 TEST_F(PosetrainData, HugeGammaBoundEndsWithoutAModel) {
   // Used to run forever: gamma^2 overflowed, the jitter bound became inf and x10 never exceeded it.
   write_csv("ok.csv");
-  const int code = train({"--csv", path("ok.csv"), "--out", path("m.imp"), "--min-gamma", "1e200"});
-  EXPECT_NE(code, -1) << "still running";
-  EXPECT_NE(code, 0) << err();
+  EXPECT_EQ(train({"--csv", path("ok.csv"), "--out", path("m.imp"), "--min-gamma", "1e200"}), 2) << err();
+  EXPECT_NE(err().find("gamma lower bound 1e+200 is too large"), std::string::npos) << err();
   EXPECT_FALSE(fs::exists(path("m.imp")));
 }
 

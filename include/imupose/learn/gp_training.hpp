@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
 #include <optional>
 #include <string>
@@ -224,6 +225,13 @@ inline GpTrainResult train_gp(const std::string& activity, const Eigen::Ref<cons
   const Eigen::MatrixXd yc = y.rowwise() - y_mean.transpose();
   const double s_y = std::sqrt(yc.array().square().mean());
   const double gamma_min = std::max(opt.min_gamma, opt.min_gamma_fraction * s_y);
+  // γ_min² enters K's diagonal and the reparameterisation; beyond ~1e154 it is not a double.
+  if (!std::isfinite(gamma_min * gamma_min)) {
+    char value[32];
+    std::snprintf(value, sizeof value, "%.3g", gamma_min);
+    throw InvalidArgument(who + ": gamma lower bound " + value +
+                          " is too large (its square overflows); min_gamma is in target units (radians)");
+  }
 
   SeKernelParams start = opt.initial ? *opt.initial : detail::initial_params(xs, yc, opt.kernel, gamma_min);
   if (opt.initial && opt.initial->kind != opt.kernel && opt.optimize)

@@ -123,14 +123,25 @@ TEST(GpTraining, JitterLadderTerminatesForAnyOptions) {
   Eigen::MatrixXd x(20, 2), y(20, 2);
   x << dat.x, dat.x;
   y << dat.y, dat.y;
-  // γ_min = 1e200: α² + γ² overflows to inf, so an infinite bound was never exceeded by ×10 steps.
+  // γ_min = 1e200: α² + γ² overflowed to inf, so an infinite bound was never exceeded by ×10 steps.
   GpTrainOptions huge;
   huge.min_gamma = 1e200;
   try {
     (void)train_gp("dup", x, y, huge);
+    FAIL() << "expected InvalidArgument";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("is too large (its square overflows)"), std::string::npos)
+        << e.what();
+  }
+  // The same overflow through θ itself: the ladder refuses an infinite bound instead of looping.
+  GpTrainOptions huge_alpha;
+  huge_alpha.optimize = false;
+  huge_alpha.initial = SeKernelParams::isotropic(1e200, 1.0, 1.0);
+  try {
+    (void)train_gp("dup", x, y, huge_alpha);
     FAIL() << "expected NumericalError";
   } catch (const NumericalError& e) {
-    EXPECT_NE(std::string(e.what()).find("not a finite positive number"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("is not a finite positive number"), std::string::npos) << e.what();
   }
   // A ladder of 600 decades is cut at kMaxJitterSteps attempts.
   GpTrainOptions wide;
