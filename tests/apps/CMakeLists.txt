@@ -17,3 +17,7 @@ endforeach()
 imupose_add_gtest(test_posesub SOURCES test_posesub.cpp LIBS imupose::lcmtypes LABELS unit)
 target_compile_definitions(test_posesub PRIVATE POSESUB_EXE="$<TARGET_FILE:posesub>")
 add_dependencies(test_posesub posesub)
+# posetrain refusing degenerate training data before any work (processes, no timing).
+imupose_add_gtest(test_posetrain_data SOURCES test_posetrain_data.cpp LABELS unit)
+target_compile_definitions(test_posetrain_data PRIVATE POSETRAIN_EXE="$<TARGET_FILE:posetrain>")
+add_dependencies(test_posetrain_data posetrain)
