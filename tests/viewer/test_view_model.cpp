@@ -1,0 +1,143 @@
+// The view model through the message router: bytes by channel in, snapshot out.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "support/chain_figure.hpp"
+#include "support/viewer_messages.hpp"
+#include "viewer/message_router.hpp"
+#include "viewer/snapshot_json.hpp"
+#include "viewer/view_model.hpp"
+
+namespace {
+
+using namespace imupose::viewer;
+using namespace imupose::viewer::test;
+
+FigureFactory chain_figures(int* built = nullptr) {
+  return [built](const imupose::skeleton_t& s, std::string&) -> std::shared_ptr<const FigureModel> {
+    if (built != nullptr) ++*built;
+    return std::make_shared<ChainFigure>(s.num_joints);
+  };
+}
+
+template <typename Msg>
+void send(MessageRouter& r, const std::string& channel, const Msg& m, std::int64_t t) {
+  const std::vector<std::uint8_t> b = encoded(m);
+  r.route(channel, b.data(), static_cast<int>(b.size()), t);
+}
+
+TEST(ViewModel, PoseBecomesPositionsActivitiesAndSites) {
+  ViewModel model;
+  MessageRouter router(model, {}, chain_figures());
+  const ViewerChannels ch;
+  send(router, ch.skeleton, skeleton_message(2), 100);
+  send(router, ch.sensors, sensor_frame_message(7, 900), 1000);
+  send(router, ch.pose, pose_message(7, {0.5 * M_PI, 0.0}, 0.04, 0b0010), 1000);
+  const Snapshot s = model.snapshot(1500);
+  ASSERT_TRUE(s.has_pose);
+  EXPECT_EQ(s.seq, 7);
+  EXPECT_EQ(s.model_id, "test.imp:1234");
+  ASSERT_EQ(s.points.size(), 3u);
+  EXPECT_NEAR(s.points[2].y(), 2.0, 1e-12);
+  EXPECT_NEAR(s.points[2].x(), 0.0, 1e-12);
+  EXPECT_NEAR(s.point_sigma_m[2], std::sqrt(0.04 * 4 + 0.04 * 1), 1e-12);
+  EXPECT_EQ(s.point_parents, (std::vector<int>{-1, 0, 1}));
+  EXPECT_EQ(s.site_states,
+            (std::vector<SiteState>{SiteState::kOk, SiteState::kDegraded, SiteState::kOk, SiteState::kOk}));
+  EXPECT_DOUBLE_EQ(s.site_age_s[0], 500e-6);
+  EXPECT_DOUBLE_EQ(s.pose_age_s, 500e-6);
+  EXPECT_EQ(s.pose_rate_hz, 1.0);
+
+  const nlohmann::json j = nlohmann::json::parse(snapshot_json(s));
+  EXPECT_EQ(j["window_class"], "walk");
+  EXPECT_EQ(j["frame_class"], "run");
+  EXPECT_EQ(j["activities"][0]["weight"], 0.75);
+  EXPECT_EQ(j["sites"][1]["state"], "degraded");
+  EXPECT_EQ(j["status"], nlohmann::json::array({"degraded"}));
+  EXPECT_EQ(j["latency_us"], 42);
+  EXPECT_NEAR(j["points"][2]["p"][1].get<double>(), 2.0, 1e-12);
+  EXPECT_EQ(j["points"][1]["parent"], 0);
+}
+
+TEST(ViewModel, DegradedSiteTurnsMissingWhenPosesStop) {
+  ViewModel model(500'000);
+  MessageRouter router(model, {}, chain_figures());
+  const ViewerChannels ch;
+  send(router, ch.skeleton, skeleton_message(2), 100);
+  send(router, ch.pose, pose_message(1, {0, 0}, 0.0, 0b1000), 1'000'000);
+  EXPECT_EQ(model.snapshot(1'400'000).site_states[3], SiteState::kDegraded);
+  EXPECT_EQ(model.snapshot(1'600'000).site_states[3], SiteState::kMissing);
+  EXPECT_EQ(model.snapshot(1'600'000).site_states[0], SiteState::kOk);
+}
+
+TEST(ViewModel, StatusOfALostSensorMarksItsSitesMissing) {
+  ViewModel model;
+  MessageRouter router(model, {}, chain_figures());
+  const ViewerChannels ch;
+  send(router, ch.skeleton, skeleton_message(2), 100);
+  send(router, ch.pose, pose_message(1, {0, 0}), 1000);
+  imupose::status_t st{};
+  st.num_sensors = 2;
+  st.sensor_names = {"a", "b"};
+  st.site_names = {"left_wrist,right_wrist", "left_shin"};
+  st.sensor_state = {1, 2};
+  st.bytes = st.packets = st.corrupt_packets = st.skipped_bytes = st.read_errors = st.reconnects = {0, 0};
+  st.packet_rate_hz = {100, 0};
+  send(router, ch.status, st, 1000);
+  EXPECT_EQ(model.snapshot(1000).site_states,
+            (std::vector<SiteState>{SiteState::kOk, SiteState::kOk, SiteState::kMissing, SiteState::kOk}));
+}
+
+TEST(ViewModel, FigureRebuiltOnlyWhenTheSkeletonChanges) {
+  int built = 0;
+  ViewModel model;
+  MessageRouter router(model, {}, chain_figures(&built));
+  const ViewerChannels ch;
+  imupose::skeleton_t s = skeleton_message(2);
+  for (int t = 0; t < 3; ++t) {
+    s.utime = t;  // the 1 Hz repetition differs only in its time stamp
+    send(router, ch.skeleton, s, t);
+  }
+  EXPECT_EQ(built, 1);
+  send(router, ch.skeleton, skeleton_message(3, "other.imp:99"), 5);
+  EXPECT_EQ(built, 2);
+  EXPECT_EQ(model.snapshot(5).point_names.size(), 4u);
+}
+
+TEST(ViewModel, WrongAngleCountIsAProblemNotAFigure) {
+  ViewModel model;
+  MessageRouter router(model, {}, chain_figures());
+  const ViewerChannels ch;
+  send(router, ch.skeleton, skeleton_message(2), 100);
+  send(router, ch.pose, pose_message(1, {0, 0, 0}), 1000);
+  const Snapshot s = model.snapshot(1000);
+  EXPECT_TRUE(s.points.empty());
+  EXPECT_EQ(s.problem, "pose has 3 joint angles; the skeleton expects 2");
+}
+
+TEST(MessageRouter, UndecodableBytesAreCounted) {
+  ViewModel model;
+  MessageRouter router(model, {}, chain_figures());
+  const std::uint8_t junk[5] = {1, 2, 3, 4, 5};
+  router.route("IMUPOSE_POSE", junk, 5, 1);
+  router.route("IMUPOSE_SKELETON", junk, 5, 1);
+  router.route("SOMETHING_ELSE", junk, 5, 1);
+  EXPECT_EQ(router.undecodable(), 2);
+  EXPECT_FALSE(model.snapshot(1).has_pose);
+}
+
+TEST(ViewModel, ClearStreamForgetsPoses) {
+  ViewModel model;
+  MessageRouter router(model, {}, chain_figures());
+  send(router, "IMUPOSE_SKELETON", skeleton_message(2), 100);
+  send(router, "IMUPOSE_POSE", pose_message(1, {0, 0}), 1000);
+  const std::uint64_t v = model.changes().version();
+  model.clear_stream();
+  EXPECT_GT(model.changes().version(), v);
+  const Snapshot s = model.snapshot(1000);
+  EXPECT_FALSE(s.has_pose);
+  EXPECT_EQ(s.point_names.size(), 3u);  // the skeleton stays
+}
+
+}  // namespace
