@@ -17,4 +17,4 @@ install(FILES "${CMAKE_CURRENT_BINARY_DIR}/imuposeConfig.cmake"
 # The shipped body models (data read by the tools through io::default_body_model_dir(), which
 # falls back to this folder when neither $IMUPOSE_BODY_MODEL_DIR nor the source tree is there).
 install(DIRECTORY models/body/ DESTINATION ${CMAKE_INSTALL_DATADIR}/imupose/body
-        FILES_MATCHING PATTERN "*.yaml" PATTERN "README.md")
+        FILES_MATCHING PATTERN "*.yaml" PATTERN "*_skeleton.bvh" PATTERN "README.md")

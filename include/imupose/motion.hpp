@@ -1,8 +1,9 @@
 // imupose/motion: motion capture and sensors in the body: BVH, body model, kinematics, cleanup, virtual
-// sensors, noise, features, time alignment, pose error.
+// sensors, noise, features, time alignment, pose error, the body skeleton (angles -> joint positions).
 #pragma once
 
 #include "imupose/motion/body_model.hpp"
+#include "imupose/motion/body_skeleton.hpp"
 #include "imupose/motion/bvh.hpp"
 #include "imupose/motion/kinematics.hpp"
 #include "imupose/motion/motion_cleanup.hpp"

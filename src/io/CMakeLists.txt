@@ -2,7 +2,7 @@
 # yaml_reader.hpp) and the YAML files read with it (body models, manifests, noise parameters), sensor
 # logs, and atomic file writing, which every tool's output goes through.
 imupose_add_support_library(io
-  SOURCES atomic_file.cpp body_model_yaml.cpp csv_table.cpp manifest.cpp noise_yaml.cpp sensor_log.cpp
+  SOURCES atomic_file.cpp body_model_yaml.cpp body_skeleton_file.cpp csv_table.cpp manifest.cpp noise_yaml.cpp sensor_log.cpp
           yaml_reader.cpp
   PRIVATE OpenCVCore::OpenCVCore)
 # Body model folders tried after $IMUPOSE_BODY_MODEL_DIR (io::default_body_model_dir()): the source

@@ -4,6 +4,7 @@
 #include <climits>
 
 #include "imupose/core/error.hpp"
+#include "server/body_message.hpp"
 
 namespace imupose::server {
 
@@ -115,6 +116,7 @@ void LcmLink::publish_skeleton(const ModelInfo& model, std::int64_t now) {
   sk.num_sites = static_cast<std::int32_t>(sites_.size());
   sk.site_names = sites_;
   sk.representation = std::string(representation_name(model.representation));
+  set_body(sk, model.body);
   publish_message(channels_.skeleton_channel, sk);
 }
 

@@ -5,6 +5,8 @@
 //
 // The classifier (section kind 3) and the window settings (section kind 4) are optional members: a
 // single-activity model needs neither, and an Estimator uses WindowSettings{} when none is stored.
+// So is the person's body skeleton (section kind 5, body_skeleton.hpp): what the angles drive, for
+// viewers, BVH export and joint-position errors; prediction does not use it.
 // Sections this build does not know and that are flagged optional are kept verbatim in
 // `unknown_sections`, so loading and re-saving a file written by a newer build loses nothing.
 #pragma once
@@ -19,6 +21,7 @@
 #include "imupose/learn/activity_window.hpp"
 #include "imupose/learn/gp_model.hpp"
 #include "imupose/learn/svm_model.hpp"
+#include "imupose/motion/body_skeleton.hpp"
 
 namespace imupose {
 
@@ -48,6 +51,7 @@ struct Model {
   std::vector<GpModel> activities;     ///< one GP per activity, all with the same input and output dimension
   std::optional<SvmModel> classifier;  ///< activity classifier: one class per activity GP (by name)
   std::optional<WindowSettings> window;  ///< how classifications become activity weights
+  std::optional<BodySkeleton> body;      ///< the person's skeleton the outputs drive
   std::vector<RawSection> unknown_sections;
 
   [[nodiscard]] Eigen::Index input_dim() const noexcept {
@@ -104,6 +108,14 @@ struct Model {
           throw InvalidArgument("Model: classifier class '" + name + "' has no activity GP");
     }
     if (window) window->validate();
+    if (body) {
+      body->validate();
+      if (body->num_dofs() != output_dim())
+        throw InvalidArgument("Model: body skeleton has " + std::to_string(body->num_dofs()) + " dofs for " +
+                              std::to_string(output_dim()) + " outputs");
+      if (!md.joint_names.empty() && body->dof_names() != md.joint_names)
+        throw InvalidArgument("Model: body skeleton dof names differ from the joint names");
+    }
   }
 };
 

@@ -7,9 +7,11 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "imupose/motion/body_skeleton.hpp"
 #include "imupose/motion/sensor_features.hpp"
 
 namespace imupose::server {
@@ -23,7 +25,8 @@ struct ModelInfo {
   FeatureRepresentation representation = FeatureRepresentation::kPitchRoll;
   Eigen::VectorXd roll_centres;  ///< per site (pitch_roll); empty: zeros
   int input_dim = 0;
-  int variance_dim = 1;  ///< 1 (shared by all joints) or joint count
+  int variance_dim = 1;              ///< 1 (shared by all joints) or joint count
+  std::optional<BodySkeleton> body;  ///< the person's skeleton (skeleton_t), when the model has one
 };
 
 /// One frame's estimate. Buffers are sized once by FrameEstimator::make_output().
