@@ -1,5 +1,6 @@
 # One folder per tool (apps/<tool>/main.cpp): thin, parse the command line and call the libraries.
 add_subdirectory(posedemo_model)
+add_subdirectory(poseview)
 add_subdirectory(poseeval)
 add_subdirectory(posepredict)
 add_subdirectory(poseserver)

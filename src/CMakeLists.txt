@@ -8,7 +8,7 @@
 #   sensors  transports and sensor sources                                 (io)
 #   hid      HID input: HID Sensor devices and the body hub               (sensors)
 #   server   poseserver's loop, config, frames, calibration, LCM           (sensors, io)
-#   viewer   poseview: view model, LCM and log sources, HTTP page server     (header library)
+#   viewer   poseview: view model, LCM and log sources, HTTP page server     (server)
 add_subdirectory(io)
 add_subdirectory(report)
 add_subdirectory(dataset)

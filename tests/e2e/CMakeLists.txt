@@ -31,3 +31,11 @@ set_tests_properties(e2e_hid PROPERTIES LABELS "e2e" TIMEOUT 90)
 add_executable(imupose_make_test_model make_test_model.cpp)
 target_link_libraries(imupose_make_test_model PRIVATE imupose::imupose CLI11::CLI11)
 imupose_test_target(imupose_make_test_model)
+
+# poseview's page in headless Chromium while poseview follows a poseserver replay of the demo recording
+# (figure drawn and moving, a stopped site shown, token and asset rules).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME e2e_poseview
+         COMMAND "${PROJECT_SOURCE_DIR}/scripts/netns-run" "${Python3_EXECUTABLE}"
+                 "${CMAKE_CURRENT_SOURCE_DIR}/test_e2e_poseview.py" "${PROJECT_BINARY_DIR}" "${PROJECT_SOURCE_DIR}")
+set_tests_properties(e2e_poseview PROPERTIES LABELS "e2e" TIMEOUT 300)

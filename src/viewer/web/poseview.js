@@ -3,7 +3,7 @@
 // (orthographic, 2D canvas: no WebGL, no libraries) and fills the panel. Plain ES2017, works offline.
 "use strict";
 
-const UNCERTAINTY_FULL_M = 0.10;  // σ at which a joint is drawn fully red
+const UNCERTAINTY_FULL_M = 0.15;  // σ at which a joint is drawn fully red
 const VIEWS = { front: [0, 0.15], side: [Math.PI / 2, 0.15], top: [0, Math.PI / 2] };
 
 const canvas = document.getElementById("figure");
