@@ -46,7 +46,7 @@ void ViewModel::on_sensor_frame(const imupose::sensor_frame_t& msg, std::int64_t
     frame_ = msg;
     frame_received_us_ = received_us;
   }
-  changes_.bump();
+  // No bump: poseserver publishes a frame right before the pose made from it, whose bump shows both.
 }
 
 void ViewModel::on_status(const imupose::status_t& msg, std::int64_t /*received_us*/) {

@@ -141,3 +141,22 @@ TEST(ViewModel, ClearStreamForgetsPoses) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(SnapshotJson, EscapesTextAndWritesNoNonFiniteNumbers) {
+  imupose::viewer::Snapshot s;
+  s.model_id = "a \"quoted\"\\name\n";
+  s.point_names = {"p"};
+  s.point_parents = {-1};
+  s.points = {Eigen::Vector3d(0.125, -1.5, 1e-7)};
+  s.point_sigma_m = {std::nan("")};
+  const nlohmann::json j = nlohmann::json::parse(imupose::viewer::snapshot_json(s));
+  EXPECT_EQ(j["model_id"], "a \"quoted\"\\name\n");
+  EXPECT_EQ(j["points"][0]["p"], nlohmann::json::array({0.125, -1.5, 1e-7}));
+  EXPECT_TRUE(j["points"][0]["sigma_m"].is_null());
+  EXPECT_EQ(j["status"], nlohmann::json::array());
+  EXPECT_EQ(j["seq"], -1);
+}
+
+}  // namespace

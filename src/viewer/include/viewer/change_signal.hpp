@@ -1,6 +1,7 @@
-// A version counter that readers can wait on: the LCM side bumps it on every message, each page
-// stream waits for a new version (or its heartbeat timeout), so no stream polls and all wake on
-// shutdown.
+// A version counter that readers can wait on: the LCM side bumps it on every pose, status or skeleton,
+// each page stream waits for a new version (or its heartbeat timeout), so no stream polls and all wake
+// on shutdown. A stream that sleeps out its display period waits on a second condition that only the
+// shutdown signals, so poses arriving faster than the display rate do not wake it for nothing.
 #pragma once
 
 #include <chrono>
@@ -26,6 +27,7 @@ class ChangeSignal {
       shut_down_ = true;
     }
     cv_.notify_all();
+    stop_cv_.notify_all();
   }
   [[nodiscard]] bool is_shut_down() const {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -44,12 +46,13 @@ class ChangeSignal {
   /// Sleeps until `deadline` unless shut down first; false when shut down.
   bool sleep_until(std::chrono::steady_clock::time_point deadline) {
     std::unique_lock<std::mutex> lock(mutex_);
-    return !cv_.wait_until(lock, deadline, [&] { return shut_down_; });
+    return !stop_cv_.wait_until(lock, deadline, [&] { return shut_down_; });
   }
 
  private:
   mutable std::mutex mutex_;
   std::condition_variable cv_;
+  std::condition_variable stop_cv_;
   std::uint64_t version_ = 0;
   bool shut_down_ = false;
 };
