@@ -134,11 +134,13 @@ int poseview_main(int argc, char** argv, const FigureFactory& figures) {
     }
     ViewerHttpServer server(http, model, *source);
     const int port = server.bind();
-    std::fprintf(stderr, "poseview: serving http://%s:%d/%s (%s %s)\n",
-                 http.address.host.find(':') != std::string::npos ? ("[" + http.address.host + "]").c_str()
-                                                                  : http.address.host.c_str(),
-                 port, http.token.empty() ? "" : "?token=...", log_path.empty() ? "LCM" : "log",
-                 log_path.empty() ? (lcm_url.empty() ? "default URL" : lcm_url.c_str()) : log_path.c_str());
+    const std::string& host = http.address.host;
+    const std::string url = "http://" + (host.find(':') != std::string::npos ? "[" + host + "]" : host) +
+                            ":" + std::to_string(port) + "/" + (http.token.empty() ? "" : "?token=...");
+    const std::string from = log_path.empty()
+                                 ? "LCM " + (lcm_url.empty() ? std::string("default URL") : lcm_url)
+                                 : "log " + log_path;
+    std::fprintf(stderr, "poseview: serving %s (%s)\n", url.c_str(), from.c_str());
     std::thread waiter([&] {
       int sig = 0;
       sigwait(&stop_signals, &sig);

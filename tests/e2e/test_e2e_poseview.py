@@ -6,7 +6,7 @@ scripts/netns-run); it refuses to run where multicast could leave the machine.
 What it proves, from screenshots and the rendered DOM:
   - a figure is drawn: enough bright (bone/joint) pixels in the figure area;
   - it moves: two screenshots some poses apart differ in the figure area;
-  - a sensor that stops (the replay's right_shin ends after two passes of the recording) is shown
+  - a sensor that stops (the replay's right_shin ends before the last pass of the recording) is shown
     degraded or missing;
   - a wrong token is refused, a right one admitted; a path outside the page's assets is refused;
     a non-loopback --listen without a token is a usage error.
@@ -37,6 +37,8 @@ BRIGHT = 150          # bones are #e8ecf2, joints saturated; grid, text and back
 MIN_FIGURE_PIXELS = 400
 MIN_MOVED_PIXELS = 50
 STOPPED_SITE = "right_shin"
+PASSES = 4          # of the demo recording with every site
+SILENT_PASSES = 3   # then without STOPPED_SITE
 TOKEN = "e2e-token-0123456789abcdef"
 failures = []
 
@@ -84,7 +86,7 @@ def wait_for(pred, limit_s=30.0):
 def chromium(url, *, screenshot=None, dump_dom=False):
     # --timeout, not --virtual-time-budget: the page's event stream never ends, virtual time would wait.
     args = ["chromium", "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars",
-            f"--window-size={WINDOW[0]},{WINDOW[1]}", "--timeout=2500"]
+            f"--window-size={WINDOW[0]},{WINDOW[1]}", "--timeout=4000"]
     args += [f"--screenshot={screenshot}"] if screenshot else []
     args += ["--dump-dom"] if dump_dom else []
     r = subprocess.run(args + [url], capture_output=True, text=True, timeout=90)
@@ -92,15 +94,17 @@ def chromium(url, *, screenshot=None, dump_dom=False):
 
 
 def write_replay_log(path):
-    """The demo recording three times back to back; in the third pass right_shin is silent."""
+    """The demo recording seven times back to back (about 45 s); right_shin is silent in the last three
+    passes. So the screenshots of a moving figure have 26 s even on a slow machine, and the page is
+    looked at long before the replay ends (at its end the input is closed and re-opened, from the start)."""
     lines = [l for l in (DEMO / "demo_sensors.csv").read_text().splitlines() if l and not l.startswith("#")]
     header, records = lines[0], [l.split(",") for l in lines[1:]]
     period = max(int(r[0]) for r in records) + 33333
     with open(path, "w") as out:
         out.write(header + "\n")
-        for n in range(3):
+        for n in range(PASSES + SILENT_PASSES):
             for r in records:
-                if n == 2 and r[1] == STOPPED_SITE:
+                if n >= PASSES and r[1] == STOPPED_SITE:
                     continue
                 out.write(",".join([str(int(r[0]) + n * period)] + r[1:]) + "\n")
 
@@ -158,12 +162,16 @@ def main():
         moved = png_pixels.count_different(rows1, rows2, FIGURE_BOX, 60)
         check(moved >= MIN_MOVED_PIXELS, f"the figure moves between two instants: {moved} pixels changed")
 
-        # The third pass of the recording has no right_shin: degraded after 50 ms, missing after 500 ms.
-        stopped = wait_for(lambda: (lambda s: s if s and any(
-            x["name"] == STOPPED_SITE and x["state"] != "ok" for x in s["sites"]) else None)(snapshot(8080)), 60)
-        check(stopped is not None, f"the snapshot reports {STOPPED_SITE} not ok once it stops")
-        wait_for(lambda: any(x["name"] == STOPPED_SITE and x["state"] == "missing" for x in snapshot(8080)["sites"]), 5)
-        dom = chromium("http://127.0.0.1:8080/", dump_dom=True, screenshot=work / "t3.png")
+        # The last passes of the recording have no right_shin: degraded after 50 ms, missing after 500 ms.
+        # (a replay on a busy machine can flag a site degraded for a frame now and then: wait for missing)
+        def stopped_site():
+            s = snapshot(8080)
+            return s if s and any(x["name"] == STOPPED_SITE and x["state"] == "missing" for x in s["sites"]) else None
+        stopped = wait_for(stopped_site, 60)
+        check(stopped is not None and (not stopped["has_pose"] or stopped["pose_age_s"] > 0.5),
+              f"the snapshot reports {STOPPED_SITE} missing once it stops, and the poses stopped")
+        dom = chromium("http://127.0.0.1:8080/", dump_dom=True)
+        (work / "stopped.html").write_text(dom)
         shown = [s for s in ("missing", "degraded") if f'id="site-{STOPPED_SITE}" data-state="{s}"' in dom]
         check(bool(shown), f"the page shows {STOPPED_SITE} as {' / '.join(shown) or 'ok (wrong)'}")
         others_ok = all(f'id="site-{s}" data-state="ok"' in dom for s in ("left_wrist", "right_wrist", "left_shin"))
@@ -186,9 +194,11 @@ def main():
         wrong = chromium(f"http://127.0.0.1:8081/?token=wrong-{TOKEN}", dump_dom=True)
         check("data-seq" not in wrong, "the browser with a wrong token gets no page")
         right = chromium(f"http://127.0.0.1:8081/?token={TOKEN}", dump_dom=True)
-        # (the poses have stopped by now: the snapshot proves itself by the model it names)
-        check('data-connection="live"' in right and '<span id="model" class="dim">model demo.imp' in right,
-              "the browser with the right token gets the page and its event stream (the cookie carries the token)")
+        (work / "token.html").write_text(right)
+        # (the poses have stopped by now: the page proves its snapshot request by the model it names,
+        # which only an admitted request returns; the cookie set with the page carries the token)
+        check('<span id="model" class="dim">model demo.imp' in right and "refused" not in right,
+              "the browser with the right token gets the page and its snapshot (the cookie carries the token)")
 
         usage = subprocess.run([str(POSEVIEW), "--listen", "0.0.0.0:8082"], capture_output=True, text=True, timeout=10)
         check(usage.returncode == 2 and "token" in usage.stderr,

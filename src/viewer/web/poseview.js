@@ -165,7 +165,7 @@ function connect() {
     return;
   }
   const events = new EventSource("api/events");
-  events.onopen = () => connected("live");
+  events.onopen = () => connected("connected");
   events.onmessage = e => show(JSON.parse(e.data));
   events.onerror = () => connected("reconnecting…");
 }
