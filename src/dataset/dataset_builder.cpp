@@ -111,6 +111,7 @@ SequenceData synthesize_sequence(const Motion& raw, const BodyModel& model, cons
   Eigen::VectorXd time(m.num_frames());
   for (int k = 0; k < m.num_frames(); ++k) time(k) = k * m.frame_time;
   Eigen::MatrixXd y = JointAngleExtractor(model, m.skeleton).extract(m);
+  out.body = make_body_skeleton(model, m.skeleton);
 
   std::vector<int> keep;  // frames kept (all, unless a log does not cover some)
   if (log == nullptr) {

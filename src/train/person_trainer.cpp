@@ -3,6 +3,7 @@
 #include "imupose/core/angles.hpp"
 #include "imupose/core/error.hpp"
 #include "imupose/learn/gp_training.hpp"
+#include "imupose/motion/body_skeleton.hpp"
 #include "imupose/motion/virtual_sensor.hpp"
 
 #include <algorithm>
@@ -143,6 +144,14 @@ PersonTrainResult train_person_model(const std::string& manifest_path, const Per
   result.model = std::move(tr.model);
   result.report = std::move(tr.report);
   if (acts.size() >= 2) result.model.window = o.window;
+  {
+    // The person's skeleton: bone lengths averaged over the takes trained on (one performer's takes
+    // differ only by calibration noise of the mocap).
+    std::vector<BodySkeleton> bodies;
+    for (const auto& q : set.sequences)
+      if (contains(acts, q.activity)) bodies.push_back(q.body);
+    result.model.body = mean_body_skeleton(bodies);
+  }
 
   ModelMetadata& md = result.model.metadata;
   md.feature_names = set.feature_names;

@@ -1,8 +1,12 @@
 // The body skeleton in skeleton_t: through the LCM encoding and back to the same tree and the same
 // joint positions; inconsistent messages are rejected with the field named.
 #include "server/body_message.hpp"
+#include "server/lcm_link.hpp"
 
+#include <memory>
 #include <vector>
+
+#include <lcm/lcm-cpp.hpp>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -102,6 +106,37 @@ TEST(BodyMessage, InconsistentMessagesAreRejected) {
   m = good;
   m.end_site_segment[0] = -1;
   expect_error(m, "end site 0 on segment -1");
+}
+
+struct SkeletonCollector {
+  std::vector<imupose::skeleton_t> got;
+  void on(const lcm::ReceiveBuffer*, const std::string&, const imupose::skeleton_t* m) { got.push_back(*m); }
+};
+
+TEST(BodyMessage, LcmLinkPublishesTheModelsBody) {
+  auto lcm = std::make_shared<lcm::LCM>("memq://");
+  ASSERT_TRUE(lcm->good());
+  SkeletonCollector c;
+  ServerConfig config;
+  lcm->subscribe(config.lcm.skeleton_channel, &SkeletonCollector::on, &c);
+  ModelInfo info;
+  info.id = "test";
+  const BodySkeleton body = test_body();
+  info.body = body;
+  info.joint_names = body.dof_names();
+  PoseOutput out;
+  out.mean = Eigen::VectorXd::Zero(35);
+  out.variance = Eigen::VectorXd::Zero(1);
+  LcmLink link(lcm, config, info, out);
+  link.publish_skeleton(info, 42);
+  while (lcm->handleTimeout(0) > 0) {
+  }
+  ASSERT_EQ(c.got.size(), 1u);
+  EXPECT_EQ(c.got[0].utime, 42);
+  const std::optional<BodySkeleton> back = body_from_message(c.got[0]);
+  ASSERT_TRUE(back.has_value());
+  EXPECT_EQ(back->dof_names(), body.dof_names());
+  EXPECT_EQ(back->num_segments(), body.num_segments());
 }
 
 }  // namespace

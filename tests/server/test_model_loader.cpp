@@ -87,3 +87,34 @@ TEST_F(ModelLoader, VarianceOffFromTheStart) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(ModelLoaderBody, TheModelsOwnBodyOrTheShippedDefaultOfItsBodyModel) {
+  const std::string demo = std::string(IMUPOSE_SOURCE_DIR) + "/models/demo/demo.imp";
+  Model model = load_model(demo);
+  ASSERT_TRUE(model.body.has_value());
+  const auto own = server::load_model_estimator(demo);
+  ASSERT_TRUE(own->info().body.has_value());
+  EXPECT_EQ(own->info().body->num_segments(), 31);
+  EXPECT_EQ(own->info().body->dof_names(), own->info().joint_names);
+  const int leg = model.body->find_segment("LeftLeg");
+  EXPECT_EQ(own->info().body->segments[static_cast<std::size_t>(leg)].offset,
+            model.body->segments[static_cast<std::size_t>(leg)].offset);
+
+  // Without a body section: the shipped cmu_cgspeed skeleton (CMU subject 07: thigh 0.3908 m).
+  model.body.reset();
+  const std::string path =
+      ::testing::TempDir() + "imupose_test_model_loader_body_" + std::to_string(getpid()) + ".imp";
+  save_model(model, path);
+  const auto fallback = server::load_model_estimator(path);
+  ASSERT_TRUE(fallback->info().body.has_value());
+  EXPECT_NEAR(fallback->info().body->segments[static_cast<std::size_t>(leg)].offset.norm(), 0.390826, 1e-6);
+  // A body model without a shipped skeleton: none.
+  model.metadata.body_model = "bandai_namco";
+  save_model(model, path);
+  EXPECT_FALSE(server::load_model_estimator(path)->info().body.has_value());
+  std::remove(path.c_str());
+}
+
+}  // namespace

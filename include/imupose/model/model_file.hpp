@@ -11,7 +11,9 @@
 //
 // Extension: sections of kinds this build does not know are rejected when their "required" flag is set
 // and kept verbatim (Model::unknown_sections) otherwise. The SVM classifier (kind 3) and the activity
-// window (kind 4) are optional members of Model, written with the required flag. The payload codec of
+// window (kind 4) are optional members of Model, written with the required flag; the body skeleton
+// (kind 5) is written WITHOUT it, since prediction does not need it: a reader that predates it skips it
+// and keeps it verbatim. The payload codec of
 // every section kind is in detail/model_file_sections.hpp; the model types themselves (learn/) know
 // nothing of the file.
 #pragma once
@@ -48,6 +50,7 @@ enum class SectionKind : std::uint32_t {
   kGp = 2,        ///< one per activity, required
   kSvm = 3,       ///< activity classifier (one-vs-all SVM), 0 or 1, required
   kWindow = 4,    ///< activity-window settings, 0 or 1, required
+  kBody = 5,      ///< the person's body skeleton, 0 or 1, optional
 };
 inline constexpr std::uint32_t kSectionRequired =
     1U;  ///< flags bit 0: a reader that does not know the kind must fail
@@ -64,6 +67,8 @@ inline std::string section_kind_name(std::uint32_t kind) {
       return "svm";
     case 4:
       return "window";
+    case 5:
+      return "body";
     default:
       return "kind " + std::to_string(kind);
   }
@@ -118,6 +123,11 @@ inline std::vector<std::uint8_t> model_to_bytes(const Model& model) {
     detail::ByteWriter w;
     detail::encode_window(*model.window, w);
     payloads.push_back({static_cast<std::uint32_t>(SectionKind::kWindow), kSectionRequired, w.release()});
+  }
+  if (model.body) {
+    detail::ByteWriter w;
+    detail::encode_body(*model.body, w);
+    payloads.push_back({static_cast<std::uint32_t>(SectionKind::kBody), 0U, w.release()});
   }
   for (const RawSection& s : model.unknown_sections) payloads.push_back({s.kind, s.flags, s.payload});
 
@@ -242,6 +252,10 @@ inline Model model_from_bytes(const std::uint8_t* data, std::size_t size,
       case SectionKind::kWindow:
         if (model.window) r.fail_at(0, "second window section");
         model.window = detail::decode_window(r);
+        break;
+      case SectionKind::kBody:
+        if (model.body) r.fail_at(0, "second body section");
+        model.body = detail::decode_body(r);
         break;
       default:
         if ((e.flags & kSectionRequired) != 0U)

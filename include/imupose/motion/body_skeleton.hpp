@@ -181,6 +181,39 @@ inline BodySkeleton make_body_skeleton(const BodyModel& model, const Skeleton& s
   return out;
 }
 
+/// The mean of bodies of one topology (the same segment names and parents, the same joints): offsets
+/// and end sites averaged, everything else from the first. For a performer measured on several
+/// takes. Throws InvalidArgument when `bodies` is empty or the topologies differ.
+inline BodySkeleton mean_body_skeleton(const std::vector<BodySkeleton>& bodies) {
+  if (bodies.empty()) throw InvalidArgument("mean_body_skeleton: no bodies");
+  BodySkeleton out = bodies.front();
+  for (std::size_t b = 1; b < bodies.size(); ++b) {
+    const BodySkeleton& o = bodies[b];
+    bool same = o.segments.size() == out.segments.size() && o.dof_names() == out.dof_names() &&
+                o.joints.size() == out.joints.size();
+    for (std::size_t i = 0; same && i < o.segments.size(); ++i) {
+      same = o.segments[i].name == out.segments[i].name && o.segments[i].parent == out.segments[i].parent &&
+             o.segments[i].end_sites.size() == out.segments[i].end_sites.size();
+    }
+    for (std::size_t k = 0; same && k < o.joints.size(); ++k)
+      same = o.joints[k].segment == out.joints[k].segment;
+    if (!same)
+      throw InvalidArgument("mean_body_skeleton: body " + std::to_string(b) + " ('" + o.body_model +
+                            "') has another topology than body 0 ('" + out.body_model + "')");
+    for (std::size_t i = 0; i < o.segments.size(); ++i) {
+      out.segments[i].offset += o.segments[i].offset;
+      for (std::size_t e = 0; e < o.segments[i].end_sites.size(); ++e)
+        out.segments[i].end_sites[e] += o.segments[i].end_sites[e];
+    }
+  }
+  const double n = static_cast<double>(bodies.size());
+  for (BodySegment& s : out.segments) {
+    s.offset /= n;
+    for (Eigen::Vector3d& e : s.end_sites) e /= n;
+  }
+  return out;
+}
+
 /// The body model a BodySkeleton carries (each joint on its one segment, the rest pose as reference),
 /// so JointAngleExtractor reads angles from motions of to_bvh_skeleton().
 inline BodyModel body_model_of(const BodySkeleton& body) {

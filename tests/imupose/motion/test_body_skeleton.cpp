@@ -169,5 +169,20 @@ TEST(BodySkeleton, ZeroAnglesGiveTheReferencePose) {
   EXPECT_THROW(body_joint_positions(body, Eigen::VectorXd::Zero(34)), InvalidArgument);
 }
 
+TEST(BodySkeleton, MeanOfTakesAveragesTheBoneLengths) {
+  const Skeleton s = make_skeleton();
+  BodySkeleton a = make_body_skeleton(make_model(), s);
+  BodySkeleton b = a;
+  const int knee = a.find_segment("l_knee");
+  b.segments[static_cast<std::size_t>(knee)].offset = Eigen::Vector3d(0, -0.47, 0.02);
+  const BodySkeleton m = mean_body_skeleton({a, b});
+  EXPECT_TRUE(
+      m.segments[static_cast<std::size_t>(knee)].offset.isApprox(Eigen::Vector3d(0, -0.46, 0.01), 1e-15));
+  EXPECT_EQ(m.segments[1].offset, a.segments[1].offset);
+  b.segments[2].parent = 0;
+  EXPECT_THROW((void)mean_body_skeleton({a, b}), InvalidArgument);
+  EXPECT_THROW((void)mean_body_skeleton({}), InvalidArgument);
+}
+
 }  // namespace
 }  // namespace imupose

@@ -1,11 +1,13 @@
 // Payload codecs of the model-file sections (layout in models/README.md), one encode_X/decode_X pair per
-// section kind: metadata (1), GP (2), SVM classifier (3), activity window (4). Every decoder checks each
-// count against the bytes that remain BEFORE sizing a container, requires finite values, and requires the
-// payload to be consumed exactly; failures are FormatError naming the section and the absolute offset.
+// section kind: metadata (1), GP (2), SVM classifier (3), activity window (4), body skeleton (5). Every
+// decoder checks each count against the bytes that remain BEFORE sizing a container, requires finite values,
+// and requires the payload to be consumed exactly; failures are FormatError naming the section and the
+// absolute offset.
 #pragma once
 
 #include <Eigen/Core>
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <initializer_list>
@@ -21,6 +23,7 @@
 #include "imupose/learn/svm_model.hpp"
 #include "imupose/model/detail/binary_io.hpp"
 #include "imupose/model/model.hpp"
+#include "imupose/motion/body_skeleton.hpp"
 
 namespace imupose::detail {
 
@@ -364,6 +367,128 @@ inline WindowSettings decode_window(ByteReader& r) {
     r.fail_at(at + 8, e.what());
   }
   return s;
+}
+
+// ---- body skeleton (section kind 5) ----
+//   str body model, u8 up axis (1 = Y, 2 = Z), u8 + u16 reserved (0), u32 S segments, u32 J joints;
+//   S x (str name, i32 parent, 3 f64 offset, 4 f64 rest rotation w x y z, u32 E, E x 3 f64 end site);
+//   J x (str name, u8 chain, 3 u8 Euler axes, u32 segment, u32 K, K x (str dof name, u8 component,
+//   3 u8 reserved)). The smallest segment takes 68 bytes, the smallest joint 16 + 8 per dof.
+inline constexpr std::size_t kMinBodySegmentBytes = 4 + 4 + 24 + 32 + 4;
+inline constexpr std::size_t kMinBodyJointBytes = 4 + 4 + 4 + 4;
+inline constexpr std::uint32_t kMaxBodySegments = 1U << 16U;
+
+inline void encode_body(const BodySkeleton& b, ByteWriter& w) {
+  b.validate();
+  w.str(b.body_model);
+  w.u8(b.up_axis == UpAxis::kZ ? 2 : 1);
+  w.u8(0);
+  w.u16(0);
+  w.u32(static_cast<std::uint32_t>(b.segments.size()));
+  w.u32(static_cast<std::uint32_t>(b.joints.size()));
+  for (const BodySegment& s : b.segments) {
+    w.str(s.name);
+    w.i32(s.parent);
+    for (int a = 0; a < 3; ++a) w.f64(s.offset[a]);
+    const Eigen::Quaterniond q = s.rest_rotation.normalized();
+    for (double v : {q.w(), q.x(), q.y(), q.z()}) w.f64(v);
+    w.u32(static_cast<std::uint32_t>(s.end_sites.size()));
+    for (const Eigen::Vector3d& e : s.end_sites) {
+      for (int a = 0; a < 3; ++a) w.f64(e[a]);
+    }
+  }
+  for (const BodySkeletonJoint& j : b.joints) {
+    w.str(j.name);
+    w.u8(static_cast<std::uint8_t>(j.chain));
+    for (int a : j.order.axes) w.u8(static_cast<std::uint8_t>(a));
+    w.u32(static_cast<std::uint32_t>(j.segment));
+    w.u32(static_cast<std::uint32_t>(j.dofs.size()));
+    for (const BodyDof& d : j.dofs) {
+      w.str(d.name);
+      w.u8(static_cast<std::uint8_t>(d.component));
+      w.u8(0);
+      w.u16(0);
+    }
+  }
+}
+
+inline Eigen::Vector3d read_vector3(ByteReader& r, const char* what) {
+  Eigen::Vector3d v;
+  for (int a = 0; a < 3; ++a) v[a] = r.finite_f64(what);
+  return v;
+}
+
+/// Reads what encode_body() wrote; the result must pass BodySkeleton::problems() (the first problem is
+/// reported). Whether its dofs match the model's outputs is Model::validate()'s check.
+inline BodySkeleton decode_body(ByteReader& r) {
+  BodySkeleton b;
+  b.body_model = r.str(kMaxModelString);
+  const std::size_t at_axis = r.position();
+  const std::uint8_t up = r.u8();
+  if (up != 1 && up != 2) r.fail_at(at_axis, "up axis " + std::to_string(up) + " is not 1 (Y) or 2 (Z)");
+  b.up_axis = up == 2 ? UpAxis::kZ : UpAxis::kY;
+  if (r.u8() != 0 || r.u16() != 0) r.fail_at(at_axis + 1, "reserved field is not zero");
+  const std::size_t at_counts = r.position();
+  const std::uint32_t ns = r.u32();
+  const std::uint32_t nj = r.u32();
+  if (ns < 1 || ns > kMaxBodySegments ||
+      static_cast<std::uint64_t>(ns) * kMinBodySegmentBytes > r.remaining())
+    r.fail_at(at_counts, "segment count " + std::to_string(ns) + " impossible for the remaining " +
+                             std::to_string(r.remaining()) + " bytes");
+  if (nj > ns || static_cast<std::uint64_t>(nj) * kMinBodyJointBytes > r.remaining())
+    r.fail_at(at_counts + 4, "joint count " + std::to_string(nj) + " impossible for " + std::to_string(ns) +
+                                 " segments and the remaining " + std::to_string(r.remaining()) + " bytes");
+  b.segments.reserve(ns);
+  for (std::uint32_t i = 0; i < ns; ++i) {
+    BodySegment s;
+    s.name = r.str(kMaxModelString);
+    s.parent = r.i32();
+    s.offset = read_vector3(r, "segment offset");
+    const std::size_t at_q = r.position();
+    double q[4];
+    for (double& v : q) v = r.finite_f64("rest rotation");
+    s.rest_rotation = Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
+    if (std::abs(s.rest_rotation.norm() - 1.0) > 1e-9)
+      r.fail_at(at_q, "rest rotation of segment " + std::to_string(i) + " is not a unit quaternion");
+    const std::size_t at_e = r.position();
+    const std::uint32_t ne = r.u32();
+    if (static_cast<std::uint64_t>(ne) * 24U > r.remaining())
+      r.fail_at(at_e, "end-site count " + std::to_string(ne) + " impossible for the remaining " +
+                          std::to_string(r.remaining()) + " bytes");
+    s.end_sites.reserve(ne);
+    for (std::uint32_t e = 0; e < ne; ++e) s.end_sites.push_back(read_vector3(r, "end site"));
+    b.segments.push_back(std::move(s));
+  }
+  b.joints.reserve(nj);
+  for (std::uint32_t k = 0; k < nj; ++k) {
+    BodySkeletonJoint j;
+    j.name = r.str(kMaxModelString);
+    const std::size_t at_chain = r.position();
+    const std::uint8_t chain = r.u8();
+    if (chain > 4) r.fail_at(at_chain, "chain " + std::to_string(chain) + " is not 0..4");
+    j.chain = static_cast<Chain>(chain);
+    for (int& a : j.order.axes) {
+      const std::uint8_t axis = r.u8();
+      if (axis > 2) r.fail_at(at_chain + 1, "Euler axis " + std::to_string(axis) + " is not 0, 1 or 2");
+      a = axis;
+    }
+    j.segment = static_cast<int>(r.u32());
+    const std::size_t at_k = r.position();
+    const std::uint32_t nd = r.u32();
+    if (nd < 1 || nd > 3)
+      r.fail_at(at_k, "joint '" + j.name + "' has " + std::to_string(nd) + " dofs; expected 1..3");
+    for (std::uint32_t d = 0; d < nd; ++d) {
+      BodyDof dof;
+      dof.name = r.str(kMaxModelString);
+      dof.component = r.u8();
+      if (r.u8() != 0 || r.u16() != 0) r.fail("reserved field of dof '" + dof.name + "' is not zero");
+      j.dofs.push_back(std::move(dof));
+    }
+    b.joints.push_back(std::move(j));
+  }
+  const std::vector<std::string> problems = b.problems();
+  if (!problems.empty()) r.fail_at(0, "invalid body skeleton: " + problems.front());
+  return b;
 }
 
 }  // namespace imupose::detail

@@ -16,6 +16,7 @@
 #pragma once
 
 #include "imupose/motion/body_model.hpp"
+#include "imupose/motion/body_skeleton.hpp"
 #include "imupose/motion/bvh.hpp"
 #include "imupose/motion/sensor_features.hpp"
 #include "imupose/motion/sensor_noise.hpp"
@@ -67,6 +68,7 @@ struct SequenceData {
   std::vector<Eigen::MatrixX3d> truth;  ///< per site: noise-free virtual sensor yaw/pitch/roll
   Eigen::MatrixXd x;                    ///< frames x d features
   Eigen::MatrixXd y;                    ///< frames x 35 joint angles [rad]
+  BodySkeleton body;                    ///< the performer's skeleton as the body model maps it
   std::optional<LogAlignment> alignment;
 
   [[nodiscard]] int frames() const noexcept { return static_cast<int>(x.rows()); }
