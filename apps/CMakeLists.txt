@@ -1,6 +1,7 @@
 # One folder per tool (apps/<tool>/main.cpp): thin, parse the command line and call the libraries.
 add_subdirectory(posedemo_model)
 add_subdirectory(poseeval)
+add_subdirectory(poseexport)
 add_subdirectory(posepredict)
 add_subdirectory(poseserver)
 add_subdirectory(posesub)

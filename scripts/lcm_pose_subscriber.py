@@ -7,12 +7,18 @@ Needs the pip package `lcm` and the Python message types that the build generate
     (or pass --types build-dir/lcmtypes/python)
 Inside this project's machines multicast must stay in a private network namespace: wrap both the
 daemon and this script in scripts/netns-run (see README).
+With --positions it also prints where the body's end points are (joint positions computed from the
+skeleton_t tree and the angles, scripts/imupose_body.py: the same as the C++ library's BodyKinematics).
 """
 import argparse
 import math
+import os
 import select
 import sys
 import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from imupose_body import Body  # noqa: E402
 
 
 def main() -> int:
@@ -25,6 +31,8 @@ def main() -> int:
     ap.add_argument("--timeout", type=float, default=0.0, help="exit after this many seconds (0: none)")
     ap.add_argument("--joints", type=int, default=6, help="joints shown per line")
     ap.add_argument("--plot", action="store_true", help="live plot of the first joints (needs matplotlib)")
+    ap.add_argument("--positions", action="store_true",
+                    help="also print the positions (metres, Z up, pelvis at 0) of the body's end segments")
     args = ap.parse_args()
     if args.types:
         sys.path.insert(0, args.types)
@@ -36,7 +44,7 @@ def main() -> int:
               "(or pass --types)", file=sys.stderr)
         return 2
 
-    names = {"joints": [], "activities": []}
+    names = {"joints": [], "activities": [], "body": None}
     state = {"count": 0, "t": [], "y": []}
 
     def on_skeleton(_channel, data):
@@ -46,6 +54,7 @@ def main() -> int:
                   f"sites {list(m.site_names)}")
         names["joints"] = list(m.joint_names)
         names["activities"] = list(m.activity_names)
+        names["body"] = Body.from_skeleton(m)
 
     def on_pose(_channel, data):
         p = pose_t.decode(data)
@@ -63,6 +72,12 @@ def main() -> int:
             shown.append(f"{n}={math.degrees(p.joint_angles[j]):.1f}")
         print(f"seq {p.seq} activity {act} latency {p.latency_us} us {' '.join(flags)} | {' '.join(shown)}",
               flush=True)
+        body = names["body"]
+        if args.positions and body is not None and len(p.joint_angles) == len(body.dof_joint):
+            pos = body.positions(p.joint_angles)
+            leaves = [j for j in range(len(body.names)) if j not in body.parents]
+            print("    " + " ".join(f"{body.names[j]}=({pos[j][0]:.2f},{pos[j][1]:.2f},{pos[j][2]:.2f})"
+                                    for j in leaves), flush=True)
         if args.plot:
             state["t"].append(p.utime * 1e-6)
             state["y"].append([math.degrees(a) for a in p.joint_angles[: args.joints]])

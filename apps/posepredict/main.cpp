@@ -5,6 +5,9 @@
 // it), the blended pose `y:<joint>` in the model's order, `var` (with --variance: the blended
 // predictive variance, Eq. 4), and with a classifier `class` (the frame's SVM class), `window_class`
 // (argmax of the window) and `w:<activity>` (the window weights).
+//
+// --bvh OUT.bvh also writes the blended poses as BVH of the model's body skeleton (its own, or the
+// shipped default skeleton of its body model), one frame per row, for Blender / MotionBuilder.
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -17,6 +20,7 @@
 #include "imupose/core/error.hpp"
 #include "imupose/learn/estimator.hpp"
 #include "imupose/model/model_file.hpp"
+#include "io/body_skeleton_file.hpp"
 #include "io/csv_table.hpp"
 
 namespace {
@@ -41,6 +45,8 @@ int main(int argc, char** argv) {
   bool variance = false;
   std::string activity;
   bool oracle = false;
+  std::string bvh_path;
+  double frame_time = 0.0;
   app.add_option("--model", model_path, "model file written by posetrain")
       ->required()
       ->check(CLI::ExistingFile);
@@ -54,6 +60,12 @@ int main(int argc, char** argv) {
   app.add_flag("--oracle", oracle,
                "use the input's 'activity' column as the activity of each row (no classifier)")
       ->excludes(act);
+  app.add_option("--bvh", bvh_path,
+                 "also write the predicted poses as BVH of the model's body skeleton (written atomically)");
+  app.add_option("--frame-time", frame_time,
+                 "seconds per input row, for --bvh; 0 = 1 / the model's sample rate")
+      ->default_val(0.0)
+      ->check(CLI::NonNegativeNumber);
   app.set_version_flag("--version", std::string("posepredict ") + IMUPOSE_VERSION);
   try {
     app.parse(argc, argv);
@@ -84,6 +96,21 @@ int main(int argc, char** argv) {
       throw imupose::InvalidArgument("--activity '" + activity +
                                      "' is not in the model (activities: " + known + ")");
     }
+
+    std::optional<imupose::BodySkeleton> body;
+    if (!bvh_path.empty()) {
+      body = imupose::io::model_body(model);
+      if (!body)
+        throw imupose::InvalidArgument(model_path +
+                                       ": --bvh needs a body skeleton; the model has none and body model '" +
+                                       model.metadata.body_model + "' has no shipped skeleton");
+      if (frame_time == 0.0 && model.metadata.sample_rate_hz > 0)
+        frame_time = 1.0 / model.metadata.sample_rate_hz;
+      if (frame_time == 0.0)
+        throw imupose::InvalidArgument(model_path +
+                                       ": the model records no sample rate: give --frame-time for --bvh");
+    }
+    Eigen::MatrixXd predicted(x.rows(), model.output_dim());
 
     std::vector<std::string> header;
     if (data.has_sequence) header.emplace_back("sequence");
@@ -119,6 +146,7 @@ int main(int argc, char** argv) {
         if (!est.update(x.row(r).transpose(), utime))
           throw imupose::InvalidArgument(csv_path + ": row " + std::to_string(r + 1) +
                                          " rejected by the estimator");
+        predicted.row(r) = est.mean().transpose();
         std::vector<std::string> row;
         if (data.has_sequence) row.push_back(data.sequence[ri]);
         for (Eigen::Index j = 0; j < est.mean().size(); ++j) row.push_back(format_double(est.mean()(j)));
@@ -140,6 +168,7 @@ int main(int argc, char** argv) {
           throw imupose::FormatError(csv_path + ": row " + std::to_string(r + 1) + ": activity '" + a +
                                      "' is not in the model");
         const Eigen::VectorXd mean = imupose::predict_frame_mean(*gp, x.row(r).transpose());
+        predicted.row(r) = mean.transpose();
         std::vector<std::string> row;
         if (data.has_sequence) row.push_back(data.sequence[ri]);
         for (Eigen::Index j = 0; j < mean.size(); ++j) row.push_back(format_double(mean(j)));
@@ -149,6 +178,11 @@ int main(int argc, char** argv) {
     }
     imupose::io::write_csv_atomic(out_path, header, rows);
     std::cerr << "posepredict: " << rows.size() << " rows written to " << out_path << "\n";
+    if (body) {
+      imupose::io::write_body_bvh(bvh_path, *body, predicted, frame_time);
+      std::cerr << "posepredict: " << predicted.rows() << " BVH frames (" << frame_time
+                << " s each) written to " << bvh_path << "\n";
+    }
     return kExitOk;
   } catch (const imupose::NumericalError& e) {
     std::cerr << "posepredict: numerical failure: " << e.what() << "\n";

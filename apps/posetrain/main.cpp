@@ -26,6 +26,7 @@ constexpr int kExitBadInput = 2;
 
 struct Cli {
   std::string csv;
+  std::string body_model;
   std::string manifest;
   std::string actor;
   std::vector<std::string> activities;
@@ -118,6 +119,11 @@ int main(int argc, char** argv) {
   auto* manifest_opt = app.add_option("--manifest", cli.manifest, "dataset manifest (YAML) of recordings")
                            ->check(CLI::ExistingFile);
   csv_opt->excludes(manifest_opt);
+  app.add_option(
+         "--body-model", cli.body_model,
+         "with --csv: the shipped body model the y: columns are (e.g. cmu_cgspeed), so that viewers and "
+         "BVH export use its default skeleton; empty: none")
+      ->needs(csv_opt);
   app.add_option("--actor", cli.actor, "with --manifest: the person to train for (the manifest's actor)")
       ->needs(manifest_opt);
   app.add_option("--activities", cli.activities,
@@ -215,6 +221,7 @@ int main(int argc, char** argv) {
     md.feature_representation = layout.representation;
     md.sensor_sites = layout.sites;
     md.units = "rad";
+    md.body_model = cli.body_model;
     md.tool = "posetrain";
     md.tool_version = IMUPOSE_VERSION;
     md.extra.emplace_back("source_csv", cli.csv);

@@ -2,6 +2,6 @@
 imupose_add_support_library(server
   SOURCES body_message.cpp builtin_source_factories.cpp calibration.cpp cli.cpp config.cpp cpu_latency.cpp
           frame_assembler.cpp lcm_link.cpp loop_wakeup.cpp model_loader.cpp runtime.cpp server.cpp
-          source_slot.cpp status_report.cpp
+          session_log.cpp source_slot.cpp status_report.cpp
   PUBLIC imupose::sensors imupose::lcmtypes spdlog::spdlog
   PRIVATE imupose::io CLI11::CLI11)

@@ -46,15 +46,6 @@ class ModelEstimator final : public FrameEstimator {
   Estimator est_;
 };
 
-// The body the angles drive: the model's own skeleton, else the shipped default skeleton of its body
-// model when that has exactly the model's outputs (models trained without mocap of the wearer).
-std::optional<BodySkeleton> model_body(const Model& model, const std::vector<std::string>& joint_names) {
-  if (model.body) return model.body;
-  std::optional<BodySkeleton> fallback = io::default_body_skeleton(model.metadata.body_model);
-  if (fallback && fallback->dof_names() != joint_names) return std::nullopt;
-  return fallback;
-}
-
 std::vector<std::uint8_t> read_bytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FormatError(path + ": cannot open the model file");
@@ -99,7 +90,7 @@ std::unique_ptr<FrameEstimator> load_model_estimator(const std::string& path, bo
   if (info.joint_names.empty())
     for (Eigen::Index j = 0; j < d; ++j) info.joint_names.push_back("y" + std::to_string(j));
   for (const auto& a : model.activities) info.activity_names.push_back(a.activity);
-  info.body = model_body(model, info.joint_names);
+  info.body = io::model_body(model);
   for (const auto& kv : md.extra) {
     if (kv.first != "roll_centres") continue;
     // Optional: per-site roll centres (radians, comma-separated), see sensor_features.hpp.

@@ -7,6 +7,9 @@
 #include <optional>
 #include <string>
 
+#include <Eigen/Core>
+
+#include "imupose/model/model.hpp"
 #include "imupose/motion/body_skeleton.hpp"
 #include "io/body_model_yaml.hpp"
 
@@ -26,5 +29,17 @@ namespace imupose::io {
 /// load_body_skeleton() when they exist but do not load.
 [[nodiscard]] std::optional<BodySkeleton> default_body_skeleton(
     const std::string& name, const std::filesystem::path& dir = default_body_model_dir());
+
+/// The body a model's outputs drive: its own (Model::body), else the shipped default skeleton of its
+/// metadata's body model when that has exactly the model's outputs (same dof names, or the same
+/// number when the model names none); nullopt otherwise.
+[[nodiscard]] std::optional<BodySkeleton> model_body(
+    const Model& model, const std::filesystem::path& dir = default_body_model_dir());
+
+/// Writes angle vectors (rows of `angles`, radians, body.num_dofs() columns) as a BVH file of `body`
+/// (body_motion(): the body's skeleton, Z-X-Y rotation channels, `frame_time` seconds per frame),
+/// atomically, with 15 significant digits (angles exact to ~1e-12 rad when read back).
+void write_body_bvh(const std::string& path, const BodySkeleton& body,
+                    const Eigen::Ref<const Eigen::MatrixXd>& angles, double frame_time);
 
 }  // namespace imupose::io
