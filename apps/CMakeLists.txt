@@ -2,6 +2,7 @@
 add_subdirectory(posedemo_model)
 add_subdirectory(poseview)
 add_subdirectory(poseeval)
+add_subdirectory(poseexport)
 add_subdirectory(posepredict)
 add_subdirectory(poseserver)
 add_subdirectory(posesub)
