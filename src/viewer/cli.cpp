@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <atomic>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -141,13 +142,19 @@ int poseview_main(int argc, char** argv, const FigureFactory& figures) {
                                  ? "LCM " + (lcm_url.empty() ? std::string("default URL") : lcm_url)
                                  : "log " + log_path;
     std::fprintf(stderr, "poseview: serving %s (%s)\n", url.c_str(), from.c_str());
+    // Waits for a stop signal in short slices, so it also ends when the server stops on its own.
+    std::atomic<bool> served{false};
     std::thread waiter([&] {
-      int sig = 0;
-      sigwait(&stop_signals, &sig);
-      server.stop();
+      const timespec slice{0, 200'000'000};
+      while (!served) {
+        if (sigtimedwait(&stop_signals, nullptr, &slice) > 0) {
+          server.stop();
+          return;
+        }
+      }
     });
     server.run();
-    pthread_kill(waiter.native_handle(), SIGTERM);
+    served = true;
     waiter.join();
     return 0;
   } catch (const FormatError& e) {
