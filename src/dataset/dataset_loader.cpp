@@ -70,6 +70,7 @@ Dataset load_dataset(const std::string& manifest_path, const LoadOptions& option
     t.frame_rate = s.frame_rate;
     t.x = s.x;
     t.y = s.y;
+    t.body = s.body;
     d.takes.push_back(std::move(t));
   }
   return d;

@@ -168,7 +168,9 @@ struct ActorFolds {
   CombinedSummary combined() const {
     return {{frame.accuracy(), window.accuracy(), hmm.accuracy()},
             {ErrorStats::of(blend.window), ErrorStats::of(blend.hmm), ErrorStats::of(blend.frame_svm),
-             ErrorStats::of(blend.oracle)}};
+             ErrorStats::of(blend.oracle)},
+            ErrorStats::of(blend.window_joints_cm),
+            ErrorStats::of(blend.window_end_effectors_cm)};
   }
 };
 

@@ -117,6 +117,7 @@ SvmTrainResult fit_classifier(const Dataset& d, const FoldTakes& f, const std::v
 struct Sequence {
   Eigen::MatrixXd x, y, oracle;
   std::vector<int> truth;
+  const BodySkeleton* body = nullptr;  ///< the actor's skeleton (of the first take)
 };
 
 Sequence combine_takes(const Dataset& d, const FoldTakes& f, const ActivityGps& g,
@@ -125,6 +126,7 @@ Sequence combine_takes(const Dataset& d, const FoldTakes& f, const ActivityGps& 
   for (int a : f.sequence) frames += d.takes[at(f.test[at(a)])].x.rows();
   const auto dofs = static_cast<Eigen::Index>(d.dof_names.size());
   Sequence s;
+  s.body = &d.takes[at(f.test[at(f.sequence.front())])].body;
   s.x.resize(frames, static_cast<Eigen::Index>(cols.size()));
   s.y.resize(frames, dofs);
   s.oracle = Eigen::MatrixXd::Zero(frames, dofs);
@@ -181,6 +183,13 @@ void score_sequence(const Dataset& d, const Sequence& s, const EstimatorRun& e, 
   r.blend.hmm.add(frame_errors_deg(e.pose_hmm, s.y));
   r.blend.frame_svm.add(frame_errors_deg(e.pose_frame, s.y));
   r.blend.oracle.add(frame_errors_deg(s.oracle, s.y));
+  // Positions on the actor's skeleton (every take of one actor has the performer's bone lengths);
+  // none for datasets without skeletons (tabular data), no end effectors for skeletons without End Sites.
+  if (s.body != nullptr && !s.body->segments.empty()) {
+    const PositionErrors pe = frame_position_errors_cm(*s.body, e.pose_window, s.y);
+    r.blend.window_joints_cm.add(pe.joints_cm);
+    if (pe.end_effectors_cm.allFinite()) r.blend.window_end_effectors_cm.add(pe.end_effectors_cm);
+  }
   const auto nch = static_cast<int>(d.chain_names.size());
   const Eigen::MatrixXd ce = chain_errors_deg(e.pose_window, s.y, d.dof_chain, nch);
   for (int c = 0; c < nch; ++c) r.window_chains[at(c)].add(Eigen::VectorXd(ce.col(c)));
@@ -215,6 +224,22 @@ SequenceTrace make_trace(const Dataset& d, const std::string& actor, const FoldT
     tr.dof_pred_deg.col(q) = pred.col(idx[at(q)]) * (180.0 / kPi);
   }
   tr.take_error = frame_errors_deg(pred, t.y);
+  // Fig. 4 skeletons at a quarter, half and three quarters of the take.
+  if (t.body.segments.empty()) return tr;
+  const BodyKinematics kin(t.body);
+  for (const BodySegment& seg : t.body.segments) tr.segment_parent.push_back(seg.parent);
+  for (int q = 1; q <= 3; ++q) {
+    const int frame = static_cast<int>(t.y.rows() * q / 4);
+    tr.snapshot_frames.push_back(frame);
+    for (int which = 0; which < 2; ++which) {
+      const BodyPose p = kin.compute(which == 0 ? Eigen::VectorXd(pred.row(frame).transpose())
+                                                : Eigen::VectorXd(t.y.row(frame).transpose()));
+      Eigen::MatrixXd m(static_cast<Eigen::Index>(p.position.size()), 3);
+      for (std::size_t j = 0; j < p.position.size(); ++j)
+        m.row(static_cast<Eigen::Index>(j)) = p.position[j].transpose();
+      (which == 0 ? tr.snapshot_pred : tr.snapshot_truth).push_back(std::move(m));
+    }
+  }
   return tr;
 }
 

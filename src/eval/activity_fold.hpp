@@ -17,7 +17,10 @@ namespace imupose::eval {
 /// The Eq. 8 errors of the combined sequence's blends, accumulated over frames.
 struct BlendStats {
   Stats window, hmm, frame_svm, oracle;
+  Stats window_joints_cm, window_end_effectors_cm;  ///< joint-position errors of the window blend
   void merge(const BlendStats& o) {
+    window_joints_cm.merge(o.window_joints_cm);
+    window_end_effectors_cm.merge(o.window_end_effectors_cm);
     window.merge(o.window);
     hmm.merge(o.hmm);
     frame_svm.merge(o.frame_svm);

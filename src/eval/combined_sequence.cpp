@@ -69,12 +69,18 @@ void from_json(const json& j, BlendErrors& e) {
 }
 
 void to_json(json& j, const CombinedSummary& s) {
-  j = json{{"frames_correct", s.frames_correct}, {"error", s.error}};
+  j = json{{"frames_correct", s.frames_correct},
+           {"error", s.error},
+           {"window_joints_cm", s.window_joints_cm},
+           {"window_end_effectors_cm", s.window_end_effectors_cm}};
 }
 
 void from_json(const json& j, CombinedSummary& s) {
   s.frames_correct = j.at("frames_correct").get<FramesCorrect>();
   s.error = j.at("error").get<BlendErrors>();
+  if (j.contains("window_joints_cm")) s.window_joints_cm = j.at("window_joints_cm").get<ErrorStats>();
+  if (j.contains("window_end_effectors_cm"))
+    s.window_end_effectors_cm = j.at("window_end_effectors_cm").get<ErrorStats>();
 }
 
 void to_json(json& j, const CombinedActor& a) {
@@ -103,7 +109,17 @@ void to_json(json& j, const SequenceTrace& t) {
            {"dof_names", t.dof_names},
            {"dof_truth_deg", matrix_json(t.dof_truth_deg)},
            {"dof_pred_deg", matrix_json(t.dof_pred_deg)},
-           {"take_error", vector_json(t.take_error)}};
+           {"take_error", vector_json(t.take_error)},
+           {"snapshot_frames", t.snapshot_frames},
+           {"segment_parent", t.segment_parent}};
+  json pred = json::array();
+  json truth = json::array();
+  for (std::size_t k = 0; k < t.snapshot_frames.size(); ++k) {
+    pred.push_back(matrix_json(t.snapshot_pred[k]));
+    truth.push_back(matrix_json(t.snapshot_truth[k]));
+  }
+  j["snapshot_pred_m"] = pred;
+  j["snapshot_truth_m"] = truth;
 }
 
 void from_json(const json& j, SequenceTrace& t) {
@@ -117,6 +133,15 @@ void from_json(const json& j, SequenceTrace& t) {
   t.error_oracle = vector_from_json(j.at("error_oracle"));
   t.take = string_at(j, "take");
   t.dof_names = value_at(j, "dof_names", std::vector<std::string>{});
+  t.snapshot_frames = value_at(j, "snapshot_frames", std::vector<int>{});
+  t.segment_parent = value_at(j, "segment_parent", std::vector<int>{});
+  for (const json& m : value_at(j, "snapshot_pred_m", json::array()))
+    t.snapshot_pred.push_back(matrix_from_json(m));
+  for (const json& m : value_at(j, "snapshot_truth_m", json::array()))
+    t.snapshot_truth.push_back(matrix_from_json(m));
+  if (t.snapshot_pred.size() != t.snapshot_frames.size() ||
+      t.snapshot_truth.size() != t.snapshot_frames.size())
+    throw FormatError("trace of '" + t.take + "': snapshot counts differ");
   t.dof_truth_deg = matrix_from_json(j.at("dof_truth_deg"));
   t.dof_pred_deg = matrix_from_json(j.at("dof_pred_deg"));
   t.take_error = vector_from_json(j.at("take_error"));

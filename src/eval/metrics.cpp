@@ -14,6 +14,32 @@ Eigen::VectorXd frame_errors_deg(const Eigen::MatrixXd& pred, const Eigen::Matri
   return ::imupose::frame_errors_deg(pred, truth);
 }
 
+PositionErrors frame_position_errors_cm(const BodySkeleton& body, const Eigen::MatrixXd& pred,
+                                        const Eigen::MatrixXd& truth) {
+  if (pred.rows() != truth.rows() || pred.cols() != truth.cols())
+    throw InvalidArgument("frame_position_errors_cm: prediction and truth differ in shape");
+  const BodyKinematics kin(body);
+  BodyPose p = kin.make_pose();
+  BodyPose t = kin.make_pose();
+  PositionErrors out;
+  out.joints_cm.resize(pred.rows());
+  out.end_effectors_cm.resize(pred.rows());
+  for (Eigen::Index f = 0; f < pred.rows(); ++f) {
+    kin.compute(pred.row(f).transpose(), p);
+    kin.compute(truth.row(f).transpose(), t);
+    double joints = 0.0;
+    for (std::size_t j = 0; j < p.position.size(); ++j) joints += (p.position[j] - t.position[j]).norm();
+    double ends = 0.0;
+    for (std::size_t e = 0; e < p.end_site_position.size(); ++e)
+      ends += (p.end_site_position[e] - t.end_site_position[e]).norm();
+    out.joints_cm(f) = 100.0 * joints / static_cast<double>(p.position.size());
+    out.end_effectors_cm(f) = p.end_site_position.empty()
+                                  ? std::numeric_limits<double>::quiet_NaN()
+                                  : 100.0 * ends / static_cast<double>(p.end_site_position.size());
+  }
+  return out;
+}
+
 Eigen::MatrixXd chain_errors_deg(const Eigen::MatrixXd& pred, const Eigen::MatrixXd& truth,
                                  const std::vector<int>& dof_chain, int n_chains) {
   if (static_cast<Eigen::Index>(dof_chain.size()) != pred.cols())

@@ -168,16 +168,22 @@ std::string combined(const StudyResult& s) {
      << "Per actor and fold, the held-out take of every activity is concatenated; the pose is the "
      << "weighted sum of the activity GPs (Eq. 7) with weights from the " << s.options.window
      << "-frame histogram of the frame-wise SVM classes, from the HMM forward filter, or the frame's SVM "
-     << "class alone; oracle = the true activity's GP.\n\n";
-  rp::MarkdownTable t({"actor", "frames correct: SVM / window / HMM", "error window [°]", "error HMM [°]",
+     << "class alone; oracle = the true activity's GP. Beside Eq. 8, the window blend's joint-position "
+     << "errors (the measure of the newer IMU pose papers): the mean distance of all joint centres, and of "
+     << "the end effectors (the skeleton's End Sites: head, hands, feet), between the pose of the estimated "
+     << "and of the true angles on the performer's skeleton (pelvis at the origin, no heading).\n\n";
+  rp::MarkdownTable t({"actor", "frames correct: SVM / window / HMM", "error window [°]",
+                       "joints window [cm]", "end effectors window [cm]", "error HMM [°]",
                        "error frame SVM [°]", "error oracle [°]", "window lag after a switch [frames]"},
-                      right(7));
+                      right(9));
   const auto row = [](const std::string& who, const CombinedSummary& a, const std::string& lag) {
     return std::vector<std::string>{who,
                                     rp::fmt_percent(a.frames_correct.frame_svm) + " / " +
                                         rp::fmt_percent(a.frames_correct.window) + " / " +
                                         rp::fmt_percent(a.frames_correct.hmm),
                                     ms(a.error.window),
+                                    ms(a.window_joints_cm),
+                                    ms(a.window_end_effectors_cm),
                                     ms(a.error.hmm),
                                     ms(a.error.frame_svm),
                                     ms(a.error.oracle),
@@ -189,7 +195,8 @@ std::string combined(const StudyResult& s) {
   md << "Reference implementation: " << rp::fmt_percent(kRefCombinedCorrect, 0)
      << " frames correct with the window, " << kRefCombinedError << "° error (" << kRefCombinedOracle
      << "° with the true activity).\n\n"
-     << "![window weights](window_weights.svg)\n\n![Fig. 4 traces](traces.svg)\n\n";
+     << "![window weights](window_weights.svg)\n\n![Fig. 4 traces](traces.svg)\n\n"
+     << "![Fig. 4 skeletons at the marked frames: estimate red, ground truth blue](skeletons.svg)\n\n";
   return md.str();
 }
 

@@ -1,5 +1,6 @@
 // The SVG plots of the report, from the typed study result.
 #include <algorithm>
+#include <cstdio>
 
 #include "report/svg_plot.hpp"
 #include "report_sections.hpp"
@@ -114,9 +115,59 @@ std::string plot_traces(const CombinedResult& c) {
   e.x = rp::Axis("time", "s");
   e.y = rp::Axis("error (Eq. 8)", "°", 0.0);
   e.series = {time_series({"error", {}, {}, "#333333", false, false, 1.4, {}}, t.take_error, t.frame_rate)};
+  if (!t.snapshot_frames.empty()) {
+    rp::Series marks{"skeleton snapshots (skeletons.svg)", {}, {}, "#0072B2", false, true, 0.0, {}};
+    for (int f : t.snapshot_frames) {
+      marks.x.push_back(f / t.frame_rate);
+      marks.y.push_back(t.take_error(f));
+    }
+    e.series.push_back(marks);
+  }
   pp.panels.push_back(e);
   pp.heights.assign(pp.panels.size(), 1.0);
   return rp::render_panel_plot(pp, {860, 200.0 * static_cast<double>(pp.panels.size()) + 80});
+}
+
+std::string plot_skeletons(const CombinedResult& c) {
+  if (c.traces.empty() || c.traces.front().snapshot_frames.empty()) return {};
+  const SequenceTrace& t = c.traces.front();
+  // One series per skeleton: every bone as a (parent, child) segment, NaN between bones.
+  const auto bones = [&t](const Eigen::MatrixXd& p, int horizontal, const char* name, const char* color) {
+    rp::Series s{name, {}, {}, color, false, false, 1.8, {}};
+    for (std::size_t j = 0; j < t.segment_parent.size(); ++j) {
+      const int parent = t.segment_parent[j];
+      if (parent < 0) continue;
+      for (const Eigen::Index r : {static_cast<Eigen::Index>(parent), static_cast<Eigen::Index>(j)}) {
+        s.x.push_back(p(r, horizontal));
+        s.y.push_back(p(r, 2));
+      }
+      s.x.push_back(kNan);
+      s.y.push_back(kNan);
+    }
+    return s;
+  };
+  rp::PanelPlot pp;
+  pp.title =
+      "Fig. 4: skeletons of held-out take " + t.take + " at the marked frames (pelvis at 0, no heading)";
+  pp.share_x = false;
+  for (std::size_t k = 0; k < t.snapshot_frames.size(); ++k) {
+    // World X = the body's left in the reference pose (front view), world Y = its back (side view).
+    for (int view = 0; view < 2; ++view) {
+      rp::LinePlot p;
+      char when[48];
+      std::snprintf(when, sizeof when, "t = %.2f s, %s", t.snapshot_frames[k] / t.frame_rate,
+                    view == 0 ? "front" : "side");
+      p.title = when;
+      p.x = rp::Axis(view == 0 ? "x (left)" : "y (back)", "m", -1.0, 1.0);
+      p.y = rp::Axis("z (up)", "m", -1.1, 0.9);
+      p.series = {bones(t.snapshot_truth[k], view, "ground truth", "#0072B2"),
+                  bones(t.snapshot_pred[k], view, "estimate", "#D55E00")};
+      p.legend = k == 0 && view == 0;
+      pp.panels.push_back(p);
+    }
+  }
+  pp.heights.assign(pp.panels.size(), 1.0);
+  return rp::render_panel_plot(pp, {520, 330.0 * static_cast<double>(pp.panels.size()) + 80});
 }
 
 std::string plot_sensors(const std::vector<SensorCountRow>& rows) {

@@ -27,6 +27,9 @@ std::string plot_confusion(const ClassificationResult& c);
 std::string plot_window_weights(const CombinedResult& c, const std::vector<std::string>& activities);
 std::string plot_window_error(const CombinedResult& c);
 std::string plot_traces(const CombinedResult& c);
+/// Fig. 4 skeletons at the frames marked in plot_traces(): estimate red, ground truth blue, front and
+/// side views; empty without snapshots.
+std::string plot_skeletons(const CombinedResult& c);
 std::string plot_sensors(const std::vector<SensorCountRow>& rows);
 std::string plot_training_size(const std::vector<TrainingSizeRow>& rows);
 

@@ -43,6 +43,7 @@ std::vector<std::string> write_study_report(const StudyResult& s, const std::str
     put("window_weights.svg", sec::plot_window_weights(*s.combined, s.classification->activities));
     put("window_error.svg", sec::plot_window_error(*s.combined));
     put("traces.svg", sec::plot_traces(*s.combined));
+    put("skeletons.svg", sec::plot_skeletons(*s.combined));
   }
   if (s.sensors) put("sensors.svg", sec::plot_sensors(*s.sensors));
   if (s.training_size) put("training_size.svg", sec::plot_training_size(*s.training_size));

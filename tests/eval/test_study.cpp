@@ -7,6 +7,7 @@
 #include "eval/study.hpp"
 #include "eval/study_report.hpp"
 #include "report/xml_check.hpp"
+#include "support/synthetic_body.hpp"
 
 #include "imupose/learn/gp_training.hpp"
 #include "imupose/learn/svm_cross_validation.hpp"
@@ -14,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include <unistd.h>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -57,6 +59,8 @@ imupose::dataset::Dataset synthetic(unsigned seed) {
             t.x(i, c) = std::sin(ph + c) * (0.4 + 0.2 * a) + 0.8 * a * (c % 2) + noise(rng);
           for (int j = 0; j < 35; ++j) t.y(i, j) = 0.5 * std::sin(ph + 0.1 * j) + 0.2 * a;
         }
+        t.body = imupose::make_body_skeleton(imupose::test_support::make_model(),
+                                             imupose::test_support::make_skeleton());
         d.takes.push_back(std::move(t));
       }
     }
@@ -204,6 +208,16 @@ TEST(Study, SyntheticEndToEnd) {
   // The combined sequences ran through the Estimator: every held-out frame was classified and blended.
   EXPECT_EQ(r.combined->overall.error.window.frames, overall.gp->frames);
   EXPECT_EQ(r.combined->overall.error.hmm.frames, overall.gp->frames);
+  // Beside Eq. 8: joint-position errors of the window blend on the takes' skeleton, every frame.
+  EXPECT_EQ(r.combined->overall.window_joints_cm.frames, overall.gp->frames);
+  EXPECT_GT(r.combined->overall.window_joints_cm.mean, 0.0);
+  EXPECT_LT(r.combined->overall.window_joints_cm.mean, 30.0);
+  EXPECT_EQ(r.combined->overall.window_end_effectors_cm.frames, 0u);  // the synthetic body has no End Site
+  ASSERT_FALSE(r.combined->traces.empty());
+  const ev::SequenceTrace& tr = r.combined->traces.front();
+  ASSERT_EQ(tr.snapshot_frames.size(), 3u);
+  EXPECT_EQ(tr.snapshot_truth[1].rows(), 17);
+  EXPECT_EQ(tr.segment_parent.size(), 17u);
   // Without a walking dataset both walking experiments use the benchmark's walk: 2 actors × 2 layouts /
   // sizes.
   EXPECT_EQ(r.sensors->size(), 4u);
@@ -232,6 +246,9 @@ TEST(Study, SyntheticEndToEnd) {
   const auto dir = std::filesystem::temp_directory_path() / ("imupose_study_" + std::to_string(::getpid()));
   const auto files = ev::write_study_report(r, dir.string());
   EXPECT_GE(files.size(), 8u);
+  EXPECT_NE(std::find_if(files.begin(), files.end(),
+                         [](const std::string& f) { return f.find("skeletons.svg") != std::string::npos; }),
+            files.end());
   for (const auto& f : files) {
     std::ifstream file(f);
     std::stringstream ss;
@@ -248,6 +265,8 @@ TEST(Study, SyntheticEndToEnd) {
     if (f.size() > 3 && f.substr(f.size() - 3) == ".md") {
       EXPECT_NE(text.find("## 3.2 Known activity"), std::string::npos);
       EXPECT_NE(text.find(" walk |"), std::string::npos);
+      EXPECT_NE(text.find("joints window [cm]"), std::string::npos);
+      EXPECT_NE(text.find("](skeletons.svg)"), std::string::npos);
     }
   }
   std::filesystem::remove_all(dir);

@@ -6,6 +6,8 @@
 
 #include <Eigen/Core>
 
+#include "imupose/motion/body_skeleton.hpp"
+
 #include <string>
 #include <vector>
 
@@ -19,6 +21,7 @@ struct Take {
   double frame_rate = 0;  ///< Hz
   Eigen::MatrixXd x;      ///< frames × d features
   Eigen::MatrixXd y;      ///< frames × D joint angles, radians
+  BodySkeleton body;      ///< the performer's skeleton (joint positions of y)
 };
 
 struct Dataset {

@@ -46,6 +46,8 @@ void from_json(const nlohmann::json& j, BlendErrors& e);
 struct CombinedSummary {
   FramesCorrect frames_correct;
   BlendErrors error;
+  /// Joint-position errors of the window blend (cm): all joint centres, and the end effectors.
+  ErrorStats window_joints_cm, window_end_effectors_cm;
 };
 void to_json(nlohmann::json& j, const CombinedSummary& s);
 void from_json(const nlohmann::json& j, CombinedSummary& s);
@@ -68,6 +70,11 @@ struct SequenceTrace {
   std::vector<std::string> dof_names;           ///< the 3 dofs that move most in it
   Eigen::MatrixXd dof_truth_deg, dof_pred_deg;  ///< frames × 3
   Eigen::VectorXd take_error;                   ///< per frame, degrees
+  /// Fig. 4 skeletons: at the marked frames of the take, every joint centre of the performer's
+  /// skeleton from the estimated and the true angles (segments × 3, metres, Z-up, pelvis at 0).
+  std::vector<int> snapshot_frames;
+  std::vector<int> segment_parent;  ///< per segment, -1 for the root: the bones to draw
+  std::vector<Eigen::MatrixXd> snapshot_pred, snapshot_truth;
 };
 void to_json(nlohmann::json& j, const SequenceTrace& t);
 void from_json(const nlohmann::json& j, SequenceTrace& t);

@@ -9,10 +9,23 @@
 #include <string>
 #include <vector>
 
+#include "imupose/motion/body_skeleton.hpp"
+
 namespace imupose::eval {
 
 /// Eq. 8 per frame, degrees: rows of pred/truth (radians) → one error per row.
 Eigen::VectorXd frame_errors_deg(const Eigen::MatrixXd& pred, const Eigen::MatrixXd& truth);
+
+/// Joint-position errors per frame (cm), the measure the newer IMU pose papers report beside angle
+/// errors: the mean distance between predicted and true positions over all segment origins (joint
+/// centres), and over the end effectors (the skeleton's End Sites: head, hands, feet). Both poses
+/// are placed by `body`'s kinematics (body_skeleton.hpp): root at the origin, no heading, as the
+/// angles carry neither. A body without End Sites gives NaN end-effector errors.
+struct PositionErrors {
+  Eigen::VectorXd joints_cm, end_effectors_cm;
+};
+PositionErrors frame_position_errors_cm(const BodySkeleton& body, const Eigen::MatrixXd& pred,
+                                        const Eigen::MatrixXd& truth);
 /// Per-chain Eq. 8, degrees: frames × n_chains (chain of dof j is dof_chain[j]; chains without dofs: NaN).
 Eigen::MatrixXd chain_errors_deg(const Eigen::MatrixXd& pred, const Eigen::MatrixXd& truth,
                                  const std::vector<int>& dof_chain, int n_chains);
