@@ -9,6 +9,9 @@
 // Scoring: when the input also has the model's y:<joint> columns (ground truth, e.g. from posesynth),
 // the pose error of Eq. 8 (mean absolute wrapped joint-angle difference, degrees) is printed overall
 // and per kinematic chain, and --report writes it as JSON.
+//
+// --bvh OUT.bvh also writes the blended poses as BVH of the model's body skeleton (its own, or the
+// shipped default skeleton of its body model), one frame per row, for Blender / MotionBuilder.
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -29,6 +32,7 @@
 #include "imupose/model/model_file.hpp"
 #include "imupose/motion/pose_error.hpp"
 #include "io/body_model_yaml.hpp"
+#include "io/body_skeleton_file.hpp"
 #include "io/csv_table.hpp"
 #include "io/output_set.hpp"
 
@@ -118,6 +122,8 @@ int main(int argc, char** argv) {
   bool variance = false;
   std::string activity;
   bool oracle = false;
+  std::string bvh_path;
+  std::optional<double> frame_time;
   app.add_option("--model", model_path, "model file written by posetrain")
       ->required()
       ->check(CLI::ExistingFile);
@@ -134,6 +140,11 @@ int main(int argc, char** argv) {
   app.add_flag("--oracle", oracle,
                "use the input's 'activity' column as the activity of each row (no classifier)")
       ->excludes(act);
+  app.add_option("--bvh", bvh_path,
+                 "also write the predicted poses as BVH of the model's body skeleton (with --out, all or "
+                 "nothing)");
+  cli::add_real(app, "--frame-time", frame_time, {1e-4, 10.0, "s"},
+                {"model", "1 / the model's sample rate"}, "seconds per input row, for --bvh;");
   cli::standard_options(app, "posepredict");
   if (const auto rc = cli::parse(app, argc, argv)) return *rc;
 
@@ -143,6 +154,7 @@ int main(int argc, char** argv) {
     outputs.add_input("--csv", csv_path);
     outputs.add_file("--out", out_path);
     if (!report_path.empty()) outputs.add_file("--report", report_path);
+    if (!bvh_path.empty()) outputs.add_file("--bvh", bvh_path);
     const imupose::Model model = imupose::load_model(model_path);
     const auto data = imupose::io::to_tabular(imupose::io::read_csv(csv_path), false);
     if (!report_path.empty() && (data.y.cols() == 0 || model.metadata.joint_names.empty()))
@@ -166,6 +178,20 @@ int main(int argc, char** argv) {
       for (const auto& a : model.activities) known += (known.empty() ? "" : ", ") + a.activity;
       throw imupose::InvalidArgument("--activity '" + activity +
                                      "' is not in the model (activities: " + known + ")");
+    }
+
+    std::optional<imupose::BodySkeleton> body;
+    double bvh_frame_time = frame_time.value_or(0.0);
+    if (!bvh_path.empty()) {
+      body = imupose::io::model_body(model);
+      if (!body)
+        throw imupose::InvalidArgument(model_path +
+                                       ": --bvh needs a body skeleton; the model has none and body model '" +
+                                       model.metadata.body_model + "' has no shipped skeleton");
+      if (!frame_time && model.metadata.sample_rate_hz > 0) bvh_frame_time = 1.0 / model.metadata.sample_rate_hz;
+      if (bvh_frame_time == 0.0)
+        throw imupose::InvalidArgument(model_path +
+                                       ": the model records no sample rate: give --frame-time for --bvh");
     }
 
     std::vector<std::string> header;
@@ -242,8 +268,15 @@ int main(int argc, char** argv) {
       j["csv"] = csv_path;
       outputs.stage(report_path, j.dump(2) + "\n");
     }
+    if (body)
+      outputs.stage_with(bvh_path, [&](const std::string& tmp) {
+        imupose::io::write_body_bvh(tmp, *body, predicted, bvh_frame_time);
+      });
     outputs.commit();
     std::cerr << "posepredict: " << rows.size() << " rows written to " << out_path << "\n";
+    if (body)
+      std::cerr << "posepredict: " << predicted.rows() << " BVH frames (" << bvh_frame_time
+                << " s each) written to " << bvh_path << "\n";
     return cli::kExitOk;
   });
 }

@@ -4,12 +4,14 @@
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <sstream>
 
 #include "imupose/core/error.hpp"
 #include "imupose/learn/estimator.hpp"
 #include "imupose/model/detail/crc32.hpp"
 #include "imupose/model/model_file.hpp"
+#include "io/body_skeleton_file.hpp"
 
 namespace imupose::server {
 
@@ -88,6 +90,7 @@ std::unique_ptr<FrameEstimator> load_model_estimator(const std::string& path, bo
   if (info.joint_names.empty())
     for (Eigen::Index j = 0; j < d; ++j) info.joint_names.push_back("y" + std::to_string(j));
   for (const auto& a : model.activities) info.activity_names.push_back(a.activity);
+  info.body = io::model_body(model);
   for (const auto& kv : md.extra) {
     if (kv.first != "roll_centres") continue;
     // Optional: per-site roll centres (radians, comma-separated), see sensor_features.hpp.
