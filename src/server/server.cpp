@@ -304,6 +304,8 @@ class Server::Loop {
     last_unusable_ = false;
     log_config();
     open_all();
+    // The new model's names and body before any of its poses (the status round follows next).
+    rt_->lcm->publish_skeleton(rt_->est->info(), opt_.clock->now_us());
   }
 
   void handle_signals() {

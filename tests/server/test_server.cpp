@@ -308,4 +308,23 @@ TEST_F(ServerLcm, RateTriggerOnManualClock) {
   EXPECT_NE(log_stream_->str().find("frames_suspended"), std::string::npos);
 }
 
+// skeleton_t (names and body) goes out at start, right after a reload and then once a second.
+TEST_F(ServerLcm, SkeletonAtStartAfterReloadAndOncePerSecond) {
+  Server s(dir_ + "server.yaml", options());
+  s.open_sources();
+  pump(s, 1);
+  ASSERT_EQ(got_.skeletons.size(), 1u);
+  pump(s, 2);
+  EXPECT_EQ(got_.skeletons.size(), 1u);  // the manual clock stands still: no 1 Hz repeat yet
+  s.request_reload();
+  pump(s, 1);
+  EXPECT_EQ(s.stats().reloads, 1u);
+  EXPECT_EQ(got_.skeletons.size(), 2u);  // published by the reload itself, before the new model's poses
+  pump(s, 1);
+  EXPECT_EQ(got_.skeletons.size(), 3u);  // and with the new runtime's first status round
+  clock_.advance(1'000'000);
+  pump(s, 1);
+  EXPECT_EQ(got_.skeletons.size(), 4u);
+}
+
 }  // namespace
