@@ -147,9 +147,22 @@ std::string plot_skeletons(const CombinedResult& c) {
     return s;
   };
   rp::PanelPlot pp;
-  pp.title =
-      "Fig. 4: skeletons of held-out take " + t.take + " at the marked frames (pelvis at 0, no heading)";
+  pp.title = "Fig. 4 skeletons, take " + t.take;
   pp.share_x = false;
+  // One scale for every view, from the data (the root is at the origin, but it may be a floor-level
+  // root below the pelvis, as in Bandai's skeleton), so that bones keep their proportions.
+  double lo = 0.0;
+  double hi = 0.0;
+  double wide = 0.0;
+  for (const auto* set : {&t.snapshot_truth, &t.snapshot_pred}) {
+    for (const Eigen::MatrixXd& m : *set) {
+      lo = std::min(lo, m.col(2).minCoeff());
+      hi = std::max(hi, m.col(2).maxCoeff());
+      wide = std::max(wide, m.leftCols(2).cwiseAbs().maxCoeff());
+    }
+  }
+  const double half = std::max(0.5 * (hi - lo), wide) + 0.1;
+  const double mid = 0.5 * (hi + lo);
   for (std::size_t k = 0; k < t.snapshot_frames.size(); ++k) {
     // World X = the body's left in the reference pose (front view), world Y = its back (side view).
     for (int view = 0; view < 2; ++view) {
@@ -158,10 +171,10 @@ std::string plot_skeletons(const CombinedResult& c) {
       std::snprintf(when, sizeof when, "t = %.2f s, %s", t.snapshot_frames[k] / t.frame_rate,
                     view == 0 ? "front" : "side");
       p.title = when;
-      p.x = rp::Axis(view == 0 ? "x (left)" : "y (back)", "m", -1.0, 1.0);
-      p.y = rp::Axis("z (up)", "m", -1.1, 0.9);
+      p.x = rp::Axis(view == 0 ? "x (left)" : "y (back)", "m", -half, half);
+      p.y = rp::Axis("z (up)", "m", mid - half, mid + half);
       p.series = {bones(t.snapshot_truth[k], view, "ground truth", "#0072B2"),
-                  bones(t.snapshot_pred[k], view, "estimate", "#D55E00")};
+                  bones(t.snapshot_pred[k], view, "estimate", "#D62728")};
       p.legend = k == 0 && view == 0;
       pp.panels.push_back(p);
     }
