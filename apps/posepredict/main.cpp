@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "cli/numeric_option.hpp"
 #include "cli/tool_main.hpp"
 #include "imupose/core/error.hpp"
 #include "imupose/learn/estimator.hpp"
