@@ -1,7 +1,7 @@
 # imupose_server: poseserver's config, frame assembly, calibration, loop and LCM publishing.
 imupose_add_support_library(server
   SOURCES builtin_source_factories.cpp calibration.cpp cli.cpp config.cpp cpu_latency.cpp
-          frame_assembler.cpp lcm_link.cpp loop_wakeup.cpp model_loader.cpp runtime.cpp server.cpp
-          source_slot.cpp status_report.cpp
+          frame_assembler.cpp lcm_link.cpp lcm_reach.cpp loop_wakeup.cpp model_loader.cpp realtime.cpp realtime_config.cpp
+          runtime.cpp server.cpp source_slot.cpp status_report.cpp
   PUBLIC imupose::sensors imupose::lcmtypes spdlog::spdlog
   PRIVATE imupose::io CLI11::CLI11)

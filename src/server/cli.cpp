@@ -8,6 +8,7 @@
 
 #include "imupose/core/error.hpp"
 #include "sensors/serial_port_stream.hpp"
+#include "server/lcm_reach.hpp"
 #include "server/server.hpp"
 
 namespace imupose::server {
@@ -67,6 +68,8 @@ int poseserver_main(int argc, char** argv, const EstimatorLoader& loader,
       const ServerConfig c = check_server_config(config, loader, source_factories);
       std::printf("%s: ok (%zu sites, %zu sensor inputs, model %s)\n", config.c_str(), c.sites.size(),
                   c.sensors.size(), c.model_path.c_str());
+      const std::string reach = lcm_reach_warning(lcm_url.empty() ? c.lcm.url : lcm_url);
+      if (!reach.empty()) std::cerr << "poseserver: warning: " << config << ": " << reach << "\n";
       return 0;
     } catch (const FormatError& e) {
       std::cerr << "poseserver: invalid: " << e.what() << "\n";

@@ -8,6 +8,7 @@
 #include "imupose/core/angles.hpp"
 #include "imupose/core/error.hpp"
 #include "io/yaml_reader.hpp"
+#include "realtime_config.hpp"
 
 namespace imupose::server {
 
@@ -66,9 +67,9 @@ ServerConfig parse_server_config(const std::string& yaml, const std::string& pat
   const YamlNode root = io::YamlDocument::parse_text(yaml, path).root();
   YamlReader r(path);
   if (!root.is_map()) fail(path, "(top level)", "expected a map of keys");
-  r.check_keys(
-      root, "",
-      {"model", "sites", "sensors", "output", "lcm", "timeouts", "calibration", "latency", "log_level"});
+  r.check_keys(root, "",
+               {"model", "sites", "sensors", "output", "lcm", "timeouts", "calibration", "latency",
+                "realtime", "log_level"});
 
   ServerConfig c;
   c.path = path;
@@ -198,6 +199,8 @@ ServerConfig parse_server_config(const std::string& yaml, const std::string& pat
     if (us != std::floor(us)) fail(path, "latency.cpu_dma_latency_us", "not a whole number of microseconds");
     c.latency.cpu_dma_latency_us = static_cast<int>(us);
   }
+
+  c.realtime = parse_realtime_config(root["realtime"], r);
 
   const YamlNode to = root["timeouts"];
   if (r.map(to, "timeouts")) {

@@ -12,7 +12,9 @@
 
 #include "imupose/core/error.hpp"
 #include "server/cpu_latency.hpp"
+#include "server/lcm_reach.hpp"
 #include "server/loop_wakeup.hpp"
+#include "server/realtime.hpp"
 #include "server/runtime.hpp"
 #include "server/status_report.hpp"
 
@@ -57,6 +59,8 @@ class Server::Loop {
 
   void open_all() {
     apply_cpu_latency();
+    // After start-up (config, model and sources built), so that only the running loop is locked in.
+    if (rt_->cfg.realtime.requested()) apply_realtime(rt_->cfg.realtime, RealtimeSyscalls::system(), *log_);
     const std::int64_t now = opt_.clock->now_us();
     for (auto& s : rt_->slots) s.try_open(now, *log_);
     frame_timer_ = RateTimer(rt_->cfg.output.rate_hz, now);
@@ -146,6 +150,8 @@ class Server::Loop {
         r.cfg.path, r.cfg.model_path, m.id, r.cfg.sites.size(), r.slots.size(), m.joint_names.size(),
         m.activity_names.size(), representation_name(m.representation),
         r.cfg.output.trigger == TriggerMode::kRate ? "rate" : "master", r.cfg.output.rate_hz, r.cfg.lcm.url);
+    if (const std::string reach = lcm_reach_warning(r.cfg.lcm.url); !reach.empty())
+      log_->warn("poses_leave_host reason=\"{}\"", reach);
     if (r.calibration.calibrated()) log_->info("calibration_loaded file={}", r.cfg.calibration.file);
   }
 

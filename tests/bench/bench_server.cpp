@@ -15,6 +15,9 @@
 // The *_cpu_latency_0 variants (and the floor with cpu_latency:0) hold a PM QoS request of 0 µs
 // (latency.cpu_dma_latency_us): the wake-up then skips the idle-state exit, which on VMs that halt idle
 // vCPUs is most of the floor. The floor with period_us:2500 is paced like the *_400Hz variants.
+// The *_100Hz variants are paced at 4 x 100 Hz (the sensors' rate) for scripts/bench-latency-load, which
+// runs them beside CPU-bound neighbours; *_realtime adds `realtime: { policy: fifo, priority: 20,
+// lock_memory: 1 }` (the daemon then moves this thread to SCHED_FIFO; the rig moves it back after).
 #include <benchmark/benchmark.h>
 #include <lcm/lcm-cpp.hpp>
 
@@ -31,6 +34,8 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <sched.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 #include "server/cpu_latency.hpp"
@@ -73,7 +78,9 @@ struct Rig {
   long received = 0;
   void on_pose(const lcm::ReceiveBuffer*, const std::string&) { ++received; }
 
-  Rig(int activities, int m, bool variance_on, int cpu_latency_us) {
+  bool realtime = false;
+  Rig(int activities, int m, bool variance_on, int cpu_latency_us, bool realtime_on = false)
+      : realtime(realtime_on) {
     dir = "/tmp/imupose_bench_server_" + std::to_string(getpid()) + "_" + std::to_string(activities) + "_" +
           std::to_string(m) + "/";
     (void)system(("mkdir -p " + dir).c_str());
@@ -91,6 +98,7 @@ struct Rig {
     c << "output: { trigger: master, master_site: right_shin, variance: " << (variance_on ? 1 : 0)
       << " }\ntimeouts: { degraded_ms: 1000, hold_ms: 5000 }\n";
     if (cpu_latency_us >= 0) c << "latency: { cpu_dma_latency_us: " << cpu_latency_us << " }\n";
+    if (realtime) c << "realtime: { policy: fifo, priority: 20, lock_memory: 1 }\n";
     c.close();
     lcm = std::make_shared<lcm::LCM>("memq://");
     lcm->subscribe("IMUPOSE_POSE", &Rig::on_pose, this);
@@ -103,6 +111,11 @@ struct Rig {
     server->open_sources();
   }
   ~Rig() {
+    if (realtime) {  // the next benchmarks run as they would without this one
+      sched_param normal{};
+      (void)sched_setscheduler(0, SCHED_OTHER, &normal);
+      (void)munlockall();
+    }
     server.reset();
     sensors.clear();
     (void)system(("rm -rf " + dir).c_str());
@@ -119,8 +132,8 @@ double percentile(std::vector<double>& v, double p) {
 // period_us > 0: one frame per period (the *_400Hz variants: 4 sensors x 400 Hz, the target rate),
 // the loop idle in between like the daemon between packets; caches and the CPU cool down. 0: back to back.
 void run(benchmark::State& state, int activities, int m, bool variance_on, int cpu_latency_us = -1,
-         int period_us = 0) {
-  Rig rig(activities, m, variance_on, cpu_latency_us);
+         int period_us = 0, bool realtime = false) {
+  Rig rig(activities, m, variance_on, cpu_latency_us, realtime);
   std::vector<double> lat;
   lat.reserve(1 << 20);
   std::uint8_t index = 0;
@@ -192,6 +205,18 @@ void BM_PacketToPublish_6x500_variance_400Hz_cpu_latency_0(benchmark::State& s) 
 }
 void BM_PacketToPublish_6x500_mean_only_400Hz_cpu_latency_0(benchmark::State& s) {
   run(s, 6, 500, false, 0, 2500);
+}
+void BM_PacketToPublish_demo_model_variance_100Hz(benchmark::State& s) {
+  run(s, 0, 0, true, -1, 10000);
+}
+void BM_PacketToPublish_demo_model_variance_100Hz_realtime(benchmark::State& s) {
+  run(s, 0, 0, true, -1, 10000, true);
+}
+void BM_PacketToPublish_6x500_variance_100Hz(benchmark::State& s) {
+  run(s, 6, 500, true, -1, 10000);
+}
+void BM_PacketToPublish_6x500_variance_100Hz_realtime(benchmark::State& s) {
+  run(s, 6, 500, true, -1, 10000, true);
 }
 void BM_PacketToPublish_6x500_variance(benchmark::State& s) {
   run(s, 6, 500, true);
@@ -291,6 +316,12 @@ BENCHMARK(BM_PacketToPublish_6x500_variance_400Hz_cpu_latency_0)
 BENCHMARK(BM_PacketToPublish_6x500_mean_only_400Hz_cpu_latency_0)
     ->Iterations(4000)
     ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PacketToPublish_demo_model_variance_100Hz)->Iterations(1500)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PacketToPublish_demo_model_variance_100Hz_realtime)
+    ->Iterations(1500)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PacketToPublish_6x500_variance_100Hz)->Iterations(1500)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PacketToPublish_6x500_variance_100Hz_realtime)->Iterations(1500)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PacketToPublish_6x500_variance)->Iterations(4000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PacketToPublish_6x500_mean_only)->Iterations(4000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PacketToPublish_2x150_variance)->Iterations(4000)->Unit(benchmark::kMicrosecond);

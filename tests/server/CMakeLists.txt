@@ -1,7 +1,8 @@
 # poseserver's library in-process (no hardware, no multicast: memq:// only).
 imupose_add_gtest(test_server
                   SOURCES test_builtin_source_factories.cpp test_calibration.cpp test_config.cpp
-                          test_frame_assembler.cpp test_loop_wakeup.cpp test_model_loader.cpp test_server.cpp
+                          test_frame_assembler.cpp test_lcm_reach.cpp test_loop_wakeup.cpp test_model_loader.cpp
+                          test_realtime.cpp test_server.cpp
                           test_source_slot.cpp
                   LIBS imupose::server LABELS unit)
 imupose_add_gtest(test_server_hid SOURCES test_server_hid.cpp LIBS imupose::hid_fake imupose::server LABELS unit)

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "sensors/source_spec.hpp"
+#include "server/realtime.hpp"
 
 namespace imupose::server {
 
@@ -67,6 +68,7 @@ struct ServerConfig {
   TimeoutConfig timeouts;
   CalibrationConfig calibration;
   LatencyConfig latency;
+  RealtimeConfig realtime;  ///< scheduling policy and locked memory after start-up
   std::string log_level = "info";
 
   /// Index of a site name, -1 when unknown.
