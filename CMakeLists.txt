@@ -62,6 +62,10 @@ if(IMUPOSE_BUILD_APPS)
   add_subdirectory(apps)
 endif()
 
+if(IMUPOSE_INSTALL AND IMUPOSE_BUILD_APPS)
+  include(ImuposePackaging)
+endif()
+
 if(IMUPOSE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

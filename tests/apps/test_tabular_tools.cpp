@@ -15,6 +15,7 @@
 
 #include "imupose/model/model_file.hpp"
 #include "io/csv_table.hpp"
+#include "support/emulator.hpp"
 
 namespace {
 
@@ -27,7 +28,7 @@ struct ToolRun {
 };
 
 ToolRun run(const std::string& cmd) {
-  const std::string full = cmd + " 2>&1";
+  const std::string full = imupose::test::through_emulator(cmd) + " 2>&1";
   ToolRun r;
   FILE* pipe = ::popen(full.c_str(), "r");
   if (pipe == nullptr) return r;

@@ -4,7 +4,7 @@
 set -euo pipefail
 build=$1 src=$2 work=$3
 rm -rf "$work" && mkdir -p "$work"
-cmake --install "$build" --prefix "$work/prefix" --component Unspecified >/dev/null
+cmake --install "$build" --prefix "$work/prefix" --component dev >/dev/null
 # The consumer must see only the installed copy: no path into the source tree.
 cmake -S "$src/tests/install/consumer" -B "$work/build" -G Ninja -DCMAKE_PREFIX_PATH="$work/prefix" >/dev/null
 cmake --build "$work/build" >/dev/null
