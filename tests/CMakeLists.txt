@@ -19,6 +19,10 @@ function(imupose_test_target target)
   target_compile_definitions(${target} PRIVATE IMUPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                               IMUPOSE_BINARY_DIR="${PROJECT_BINARY_DIR}")
   target_compile_options(${target} PRIVATE -UNDEBUG)
+  if(CMAKE_CROSSCOMPILING_EMULATOR)  # children of a test run through it too (support/emulator.hpp)
+    list(JOIN CMAKE_CROSSCOMPILING_EMULATOR " " emulator)
+    target_compile_definitions(${target} PRIVATE IMUPOSE_TEST_EMULATOR="${emulator}")
+  endif()
   imupose_set_warnings(${target})
 endfunction()
 

@@ -1,5 +1,6 @@
 # End-to-end tests (label e2e): processes talking over ptys and UDP multicast, run inside a private
-# network namespace through scripts/netns-run (LCM multicast must not leave the machine).
+# network namespace through scripts/netns-run (LCM multicast must not leave the machine). In a cross
+# build the test program runs under the build's emulator (CMAKE_CROSSCOMPILING_EMULATOR).
 
 # poseserver's CLI and daemon with a fake estimator (no trained model needed).
 add_executable(poseserver_fake fake_poseserver.cpp)
@@ -11,7 +12,8 @@ target_link_libraries(test_e2e_poseserver PRIVATE imupose::imupose imupose::serv
 imupose_test_target(test_e2e_poseserver)
 add_dependencies(test_e2e_poseserver poseserver_fake poseserver posesub)
 add_test(NAME e2e_poseserver
-         COMMAND "${PROJECT_SOURCE_DIR}/scripts/netns-run" "$<TARGET_FILE:test_e2e_poseserver>")
+         COMMAND "${PROJECT_SOURCE_DIR}/scripts/netns-run" ${CMAKE_CROSSCOMPILING_EMULATOR}
+                 "$<TARGET_FILE:test_e2e_poseserver>")
 set_tests_properties(e2e_poseserver PROPERTIES LABELS "e2e" ENVIRONMENT "IMUPOSE_DATA_ROOT=${IMUPOSE_DATA_ROOT}" TIMEOUT 300)
 
 # poseserver's CLI and daemon linked with the fake hidapi, driven by a scripted hub.
@@ -24,7 +26,8 @@ target_link_libraries(test_e2e_hid PRIVATE imupose::server GTest::gtest GTest::g
 target_compile_definitions(test_e2e_hid PRIVATE POSESERVER_HID_FAKE="$<TARGET_FILE:poseserver_hid_fake>")
 imupose_test_target(test_e2e_hid)
 add_dependencies(test_e2e_hid poseserver_hid_fake)
-add_test(NAME e2e_hid COMMAND "${PROJECT_SOURCE_DIR}/scripts/netns-run" "$<TARGET_FILE:test_e2e_hid>")
+add_test(NAME e2e_hid COMMAND "${PROJECT_SOURCE_DIR}/scripts/netns-run" ${CMAKE_CROSSCOMPILING_EMULATOR}
+                               "$<TARGET_FILE:test_e2e_hid>")
 set_tests_properties(e2e_hid PROPERTIES LABELS "e2e" TIMEOUT 90)
 
 # A synthetic model file writer for soak tests (scripts/soak-test) and demos without a trained model.

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "imupose/sensors/rvc_parser.hpp"
+#include "support/emulator.hpp"
 
 namespace imupose::e2e {
 
@@ -62,8 +63,10 @@ class Child {
       sigset_t none;
       sigemptyset(&none);
       sigprocmask(SIG_SETMASK, &none, nullptr);
+      std::vector<std::string> words = test::emulator_words();  // cross builds: arm64 children
+      words.insert(words.end(), argv.begin(), argv.end());
       std::vector<char*> args;
-      for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+      for (const auto& a : words) args.push_back(const_cast<char*>(a.c_str()));
       args.push_back(nullptr);
       execv(args[0], args.data());
       _exit(127);
