@@ -23,10 +23,12 @@ if(NOT IMUPOSE_DEB_ARCHITECTURE)  # set by the cross toolchain files
                   OUTPUT_STRIP_TRAILING_WHITESPACE)
 endif()
 
-# lintian wants a compressed Debian changelog and a copyright file in each package's doc folder.
-set(imupose_changelog "${CMAKE_CURRENT_BINARY_DIR}/changelog.Debian.gz")
+# lintian wants a compressed changelog (changelog.gz: a native package) and a copyright file in each
+# package's doc folder.
+set(imupose_changelog "${CMAKE_CURRENT_BINARY_DIR}/changelog.gz")
 execute_process(COMMAND gzip -9nc "${CMAKE_CURRENT_SOURCE_DIR}/deploy/debian/changelog"
                 OUTPUT_FILE "${imupose_changelog}")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS deploy/debian/changelog)
 install(FILES "${imupose_changelog}" DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/imupose COMPONENT runtime)
 install(FILES "${imupose_changelog}" deploy/debian/copyright
         DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/libimupose-dev COMPONENT dev)
@@ -35,10 +37,10 @@ set(CPACK_DEBIAN_RUNTIME_PACKAGE_NAME imupose)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_ARCHITECTURE "${IMUPOSE_DEB_ARCHITECTURE}")
 set(CPACK_COMPONENT_RUNTIME_DESCRIPTION
     "full-body pose from a few wearable orientation sensors: tools and poseserver\n\
-Trains person-specific models (Gaussian-process regression per activity, SVM activity\n\
-classifier) and reconstructs 35 joint angles in real time from 2-4 orientation sensors.\n\
-poseserver is the daemon (BNO08x UART-RVC, USB HID or replay in, LCM out), installed\n\
-with a systemd unit that is not enabled by default.")
+Trains person-specific models (Gaussian-process regression per activity, SVM\n\
+activity classifier) and reconstructs 35 joint angles in real time from 2-4\n\
+orientation sensors. poseserver is the daemon (BNO08x UART-RVC, USB HID or\n\
+replay in, LCM out), with a systemd unit that is not enabled by default.")
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_DEPENDS "adduser")
 if(CMAKE_CROSSCOMPILING)
@@ -58,7 +60,7 @@ set(CPACK_DEBIAN_DEV_PACKAGE_SECTION libdevel)
 set(CPACK_DEBIAN_DEV_PACKAGE_DEPENDS "libeigen3-dev (>= 3.3)")
 set(CPACK_COMPONENT_DEV_DESCRIPTION
     "full-body pose from wearable orientation sensors: header library\n\
-C++17 header library (Eigen only): GP regression and its optimiser, SMO SVM, activity window,\n\
-estimator, model file, BVH reader, kinematics and sensor parsers, with a CMake package config\n\
-(find_package(imupose), target imupose::imupose).")
+C++17 header library (Eigen only): GP regression and its optimiser, SMO SVM,\n\
+activity window, estimator, model file, BVH reader, kinematics and sensor\n\
+parsers, with a CMake package config (find_package(imupose), imupose::imupose).")
 include(CPack)
