@@ -1,7 +1,8 @@
 # imupose_server: poseserver's config, frame assembly, calibration, loop and LCM publishing.
 imupose_add_support_library(server
   SOURCES body_message.cpp builtin_source_factories.cpp calibration.cpp cli.cpp config.cpp cpu_latency.cpp
-          frame_assembler.cpp lcm_link.cpp loop_wakeup.cpp model_loader.cpp runtime.cpp server.cpp
-          lcm_url.cpp session_log.cpp source_slot.cpp status_report.cpp
+          frame_assembler.cpp lcm_link.cpp lcm_reach.cpp lcm_url.cpp loop_wakeup.cpp model_loader.cpp
+          realtime.cpp realtime_config.cpp runtime.cpp server.cpp session_log.cpp source_slot.cpp
+          status_report.cpp
   PUBLIC imupose::sensors imupose::lcmtypes spdlog::spdlog
   PRIVATE imupose::io CLI11::CLI11)

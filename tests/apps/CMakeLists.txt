@@ -39,3 +39,8 @@ add_test(NAME python_body_positions
                  "${IMUPOSE_LCMTYPES_PYTHON_DIR}")
 set_tests_properties(peer_bvh_positions python_body_positions PROPERTIES LABELS peer TIMEOUT 900
                      ENVIRONMENT "${IMUPOSE_TEST_ENV}")
+# Every shipped example config passes poseserver --check-config and keeps poses on this host.
+add_test(NAME apps_example_configs
+         COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/check_example_configs.sh" "${PROJECT_SOURCE_DIR}"
+                 ${CMAKE_CROSSCOMPILING_EMULATOR} "$<TARGET_FILE:poseserver>")
+set_tests_properties(apps_example_configs PROPERTIES LABELS "unit")
