@@ -144,8 +144,8 @@ int main(int argc, char** argv) {
   app.add_option("--bvh", bvh_path,
                  "also write the predicted poses as BVH of the model's body skeleton (with --out, all or "
                  "nothing)");
-  cli::add_real(app, "--frame-time", frame_time, {1e-4, 10.0, "s"},
-                {"model", "1 / the model's sample rate"}, "seconds per input row, for --bvh;");
+  cli::add_real(app, "--frame-time", frame_time, {1e-4, 10.0, "s"}, {"model", "1 / the model's sample rate"},
+                "seconds per input row, for --bvh;");
   cli::standard_options(app, "posepredict");
   if (const auto rc = cli::parse(app, argc, argv)) return *rc;
 
@@ -189,7 +189,8 @@ int main(int argc, char** argv) {
         throw imupose::InvalidArgument(model_path +
                                        ": --bvh needs a body skeleton; the model has none and body model '" +
                                        model.metadata.body_model + "' has no shipped skeleton");
-      if (!frame_time && model.metadata.sample_rate_hz > 0) bvh_frame_time = 1.0 / model.metadata.sample_rate_hz;
+      if (!frame_time && model.metadata.sample_rate_hz > 0)
+        bvh_frame_time = 1.0 / model.metadata.sample_rate_hz;
       if (bvh_frame_time == 0.0)
         throw imupose::InvalidArgument(model_path +
                                        ": the model records no sample rate: give --frame-time for --bvh");

@@ -397,6 +397,7 @@ TEST_F(ServerLcm, StatusShowsAnOutageAndLostPackets) {
   pump(s, 1);
   EXPECT_EQ(got_.status.back().sensor_state[0], 2);
   EXPECT_NE(log_stream_->str().find("sensor_lost sensor=vanishing read_errors=1"), std::string::npos);
+}
 
 // skeleton_t (names and body) goes out at start, right after a reload and then once a second.
 TEST_F(ServerLcm, SkeletonAtStartAfterReloadAndOncePerSecond) {
