@@ -7,8 +7,8 @@
 #include "imupose/core/angles.hpp"
 #include "imupose/core/error.hpp"
 #include "io/yaml_reader.hpp"
-#include "server/lcm_url.hpp"
 #include "realtime_config.hpp"
+#include "server/lcm_url.hpp"
 
 namespace imupose::server {
 
