@@ -6,3 +6,5 @@ imupose_add_support_library(server
           status_report.cpp
   PUBLIC imupose::sensors imupose::lcmtypes spdlog::spdlog
   PRIVATE imupose::io CLI11::CLI11)
+# poseserver --version
+set_property(SOURCE cli.cpp APPEND PROPERTY COMPILE_DEFINITIONS IMUPOSE_VERSION="${PROJECT_VERSION}")

@@ -36,6 +36,7 @@ int poseserver_main(int argc, char** argv, const EstimatorLoader& loader,
   app.add_flag("--list-devices", list_devs,
                "print the HID devices hidapi enumerates, with config selectors, and exit");
   app.add_option("--lcm-url", lcm_url, "override lcm.url from the config");
+  app.set_version_flag("--version", std::string("poseserver ") + IMUPOSE_VERSION);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

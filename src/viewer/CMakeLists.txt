@@ -12,3 +12,5 @@ imupose_add_support_library(viewer
           message_router.cpp site_state.cpp skeleton_figure.cpp snapshot_json.cpp view_model.cpp "${viewer_assets_cpp}"
   PUBLIC imupose::lcmtypes
   PRIVATE imupose::server CppHttplib::CppHttplib nlohmann_json::nlohmann_json CLI11::CLI11)
+# poseview --version
+set_property(SOURCE cli.cpp APPEND PROPERTY COMPILE_DEFINITIONS IMUPOSE_VERSION="${PROJECT_VERSION}")

@@ -56,6 +56,7 @@ int poseview_main(int argc, char** argv, const FigureFactory& figures) {
   app.add_option("--token", token,
                  "access token (16..256 of A-Z a-z 0-9 . _ ~ + / = -); visible in ps: prefer --token-file");
   app.add_option("--token-file", token_file, "read the access token from the first line of this file");
+  app.set_version_flag("--version", std::string("poseview ") + IMUPOSE_VERSION);
   app.add_option("--lcm-url", lcm_url,
                  "LCM provider URL to subscribe on (default: LCM_DEFAULT_URL or LCM's default)");
   app.add_option("--lcm-log", log_path,

@@ -7,12 +7,14 @@ add_dependencies(test_tabular_tools posetrain posepredict)
 # Bad inputs and every numeric option's range, through the tools' processes.
 set(imupose_tool_exes POSETRAIN_EXE="$<TARGET_FILE:posetrain>" POSEPREDICT_EXE="$<TARGET_FILE:posepredict>"
     POSESYNTH_EXE="$<TARGET_FILE:posesynth>" POSEEVAL_EXE="$<TARGET_FILE:poseeval>"
-    POSESUB_EXE="$<TARGET_FILE:posesub>" IMUPOSE_VERSION="${PROJECT_VERSION}")
+    POSESUB_EXE="$<TARGET_FILE:posesub>" POSESERVER_EXE="$<TARGET_FILE:poseserver>"
+    POSEVIEW_EXE="$<TARGET_FILE:poseview>" POSEEXPORT_EXE="$<TARGET_FILE:poseexport>"
+    IMUPOSE_VERSION="${PROJECT_VERSION}")
 imupose_add_gtest(test_tool_inputs SOURCES test_tool_inputs.cpp LIBS imupose::io LABELS unit)
 imupose_add_gtest(test_numeric_option_bounds SOURCES test_numeric_option_bounds.cpp LABELS unit)
 foreach(t test_tool_inputs test_numeric_option_bounds)
   target_compile_definitions(${t} PRIVATE ${imupose_tool_exes})
-  add_dependencies(${t} posetrain posepredict posesynth poseeval posesub)
+  add_dependencies(${t} posetrain posepredict posesynth poseeval posesub poseserver poseview poseexport)
 endforeach()
 imupose_add_gtest(test_posesub SOURCES test_posesub.cpp LIBS imupose::lcmtypes LABELS unit)
 target_compile_definitions(test_posesub PRIVATE POSESUB_EXE="$<TARGET_FILE:posesub>")

@@ -295,7 +295,8 @@ TEST_F(ToolInputs, PoseevalRenderOfABrokenReportWritesNothing) {
 }
 
 TEST_F(ToolInputs, EveryToolHasVersionAndDefaultsInHelp) {
-  for (const std::string exe : {POSESYNTH_EXE, POSEEVAL_EXE, POSETRAIN_EXE, POSEPREDICT_EXE, POSESUB_EXE}) {
+  for (const std::string exe : {POSESYNTH_EXE, POSEEVAL_EXE, POSETRAIN_EXE, POSEPREDICT_EXE, POSESUB_EXE,
+                                POSESERVER_EXE, POSEVIEW_EXE, POSEEXPORT_EXE}) {
     const auto v = run({exe, "--version"});
     EXPECT_EQ(v.exit_code, 0) << exe;
     EXPECT_THAT(v.output, HasSubstr(fs::path(exe).filename().string() + " " + IMUPOSE_VERSION)) << exe;
