@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "imupose/core/error.hpp"
+#include "io/message_text.hpp"
 #include "sensors/serial_port_stream.hpp"
 #include "server/lcm_reach.hpp"
 #include "server/server.hpp"
@@ -73,13 +74,13 @@ int poseserver_main(int argc, char** argv, const EstimatorLoader& loader,
       if (!reach.empty()) std::cerr << "poseserver: warning: " << config << ": " << reach << "\n";
       return 0;
     } catch (const FormatError& e) {
-      std::cerr << "poseserver: invalid: " << e.what() << "\n";
+      std::cerr << "poseserver: invalid: " << io::printable_message(e.what()) << "\n";
       return 2;
     } catch (const InvalidArgument& e) {
-      std::cerr << "poseserver: invalid: " << e.what() << "\n";
+      std::cerr << "poseserver: invalid: " << io::printable_message(e.what()) << "\n";
       return 2;
     } catch (const std::exception& e) {
-      std::cerr << "poseserver: " << e.what() << "\n";
+      std::cerr << "poseserver: " << io::printable_message(e.what()) << "\n";
       return 1;
     }
   }
@@ -92,13 +93,13 @@ int poseserver_main(int argc, char** argv, const EstimatorLoader& loader,
     spdlog::get("poseserver")->set_level(spdlog::level::from_str(server.config().log_level));
     return server.run();
   } catch (const FormatError& e) {
-    std::cerr << "poseserver: invalid: " << e.what() << "\n";
+    std::cerr << "poseserver: invalid: " << io::printable_message(e.what()) << "\n";
     return 2;
   } catch (const InvalidArgument& e) {
-    std::cerr << "poseserver: invalid: " << e.what() << "\n";
+    std::cerr << "poseserver: invalid: " << io::printable_message(e.what()) << "\n";
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "poseserver: " << e.what() << "\n";
+    std::cerr << "poseserver: " << io::printable_message(e.what()) << "\n";
     return 1;
   }
 }

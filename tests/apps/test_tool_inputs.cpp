@@ -313,4 +313,14 @@ TEST_F(ToolInputs, PosesubBadUrlIsAUsageError) {
   EXPECT_THAT(r.output, HasSubstr("--url 'bogus://x'"));
 }
 
+TEST_F(ToolInputs, PoseserverConfigErrorsQuoteAShortExcerpt) {
+  // A config value is input like any other: a 10 kB log_level must not come back whole.
+  const std::string huge(10000, 'x');
+  std::ofstream(path("server.yaml")) << "model: none.imp\nlog_level: " << huge << "\n";
+  const auto r = run({POSESERVER_EXE, "--check-config", "--config", path("server.yaml")});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("log_level"));
+  EXPECT_LT(r.output.size(), 600u) << r.output;
+}
+
 }  // namespace
