@@ -83,9 +83,12 @@ TEST_F(PosetrainData, AbsurdFeatureIsRefusedBeforeTraining) {
 
 TEST_F(PosetrainData, HugeGammaBoundEndsWithoutAModel) {
   // Used to run forever: gamma^2 overflowed, the jitter bound became inf and x10 never exceeded it.
+  // The option's range refuses it before any work (the library's own refusal of an overflowing bound
+  // is GpTraining.JitterLadderTerminatesForAnyOptions).
   write_csv("ok.csv");
   EXPECT_EQ(train({"--csv", path("ok.csv"), "--out", path("m.imp"), "--min-gamma", "1e200"}), 2) << err();
-  EXPECT_NE(err().find("gamma lower bound 1e+200 is too large"), std::string::npos) << err();
+  EXPECT_NE(err().find("--min-gamma: got '1e200', expected a number in [0, 3.14159] rad"), std::string::npos)
+      << err();
   EXPECT_FALSE(fs::exists(path("m.imp")));
 }
 

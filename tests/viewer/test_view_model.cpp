@@ -84,6 +84,7 @@ TEST(ViewModel, StatusOfALostSensorMarksItsSitesMissing) {
   st.sensor_state = {1, 2};
   st.bytes = st.packets = st.corrupt_packets = st.skipped_bytes = st.read_errors = st.reconnects = {0, 0};
   st.packet_rate_hz = {100, 0};
+  st.lost_packets = {0, 0};
   send(router, ch.status, st, 1000);
   EXPECT_EQ(model.snapshot(1000).site_states,
             (std::vector<SiteState>{SiteState::kOk, SiteState::kOk, SiteState::kMissing, SiteState::kOk}));
