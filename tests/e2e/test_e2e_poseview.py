@@ -188,12 +188,22 @@ def main():
         guarded = subprocess.Popen([str(POSEVIEW), "--listen", "127.0.0.1:8081", "--token-file", str(token_file)],
                                    stderr=open(work / "guarded.log", "w"))
         procs.append(guarded)
-        wait_for(lambda: guarded.poll() is not None or snapshot(8081, "?token=" + TOKEN) is not None, 10)
+        # Up, and holding the model's name (from skeleton_t, sent once a second): what the page must show.
+        def guarded_named():
+            if guarded.poll() is not None:
+                return "exited"
+            s = snapshot(8081, "?token=" + TOKEN)
+            return s if s and s.get("model_id", "").startswith("demo.imp") else None
+        check(wait_for(guarded_named, 30) not in (None, "exited"), "the token-protected viewer names the model")
         check(get(8081, "/api/pose.json")[0] == 401, "no token: 401")
         check(get(8081, "/api/pose.json?token=" + TOKEN[:-1] + "x")[0] == 403, "wrong token: 403")
         wrong = chromium(f"http://127.0.0.1:8081/?token=wrong-{TOKEN}", dump_dom=True)
         check("data-seq" not in wrong, "the browser with a wrong token gets no page")
-        right = chromium(f"http://127.0.0.1:8081/?token={TOKEN}", dump_dom=True)
+        # (a busy machine can take longer than one --timeout to run the page's script: try a few times)
+        for _ in range(3):
+            right = chromium(f"http://127.0.0.1:8081/?token={TOKEN}", dump_dom=True)
+            if '<span id="model" class="dim">model demo.imp' in right:
+                break
         (work / "token.html").write_text(right)
         # (the poses have stopped by now: the page proves its snapshot request by the model it names,
         # which only an admitted request returns; the cookie set with the page carries the token)
