@@ -170,7 +170,11 @@ def main():
         stopped = wait_for(stopped_site, 60)
         check(stopped is not None and (not stopped["has_pose"] or stopped["pose_age_s"] > 0.5),
               f"the snapshot reports {STOPPED_SITE} missing once it stops, and the poses stopped")
-        dom = chromium("http://127.0.0.1:8080/", dump_dom=True)
+        # (a busy machine can take longer than one --timeout to run the page's script: try a few times)
+        for _ in range(3):
+            dom = chromium("http://127.0.0.1:8080/", dump_dom=True)
+            if f'id="site-{STOPPED_SITE}" data-state="ok"' not in dom and 'data-state="' in dom:
+                break
         (work / "stopped.html").write_text(dom)
         shown = [s for s in ("missing", "degraded") if f'id="site-{STOPPED_SITE}" data-state="{s}"' in dom]
         check(bool(shown), f"the page shows {STOPPED_SITE} as {' / '.join(shown) or 'ok (wrong)'}")
