@@ -93,6 +93,16 @@ def chromium(url, *, screenshot=None, dump_dom=False):
     return r.stdout
 
 
+def page_dom(url, rendered, tries=3):
+    """The page's DOM once `rendered(dom)` holds, or the last try's: a busy machine can take longer than
+    one --timeout to run the page's script."""
+    for _ in range(tries):
+        dom = chromium(url, dump_dom=True)
+        if rendered(dom):
+            break
+    return dom
+
+
 def write_replay_log(path):
     """The demo recording seven times back to back (about 45 s); right_shin is silent in the last three
     passes. So the screenshots of a moving figure have 26 s even on a slow machine, and the page is
@@ -170,11 +180,8 @@ def main():
         stopped = wait_for(stopped_site, 60)
         check(stopped is not None and (not stopped["has_pose"] or stopped["pose_age_s"] > 0.5),
               f"the snapshot reports {STOPPED_SITE} missing once it stops, and the poses stopped")
-        # (a busy machine can take longer than one --timeout to run the page's script: try a few times)
-        for _ in range(3):
-            dom = chromium("http://127.0.0.1:8080/", dump_dom=True)
-            if f'id="site-{STOPPED_SITE}" data-state="ok"' not in dom and 'data-state="' in dom:
-                break
+        dom = page_dom("http://127.0.0.1:8080/",
+                       lambda d: 'data-state="' in d and f'id="site-{STOPPED_SITE}" data-state="ok"' not in d)
         (work / "stopped.html").write_text(dom)
         shown = [s for s in ("missing", "degraded") if f'id="site-{STOPPED_SITE}" data-state="{s}"' in dom]
         check(bool(shown), f"the page shows {STOPPED_SITE} as {' / '.join(shown) or 'ok (wrong)'}")
@@ -203,11 +210,8 @@ def main():
         check(get(8081, "/api/pose.json?token=" + TOKEN[:-1] + "x")[0] == 403, "wrong token: 403")
         wrong = chromium(f"http://127.0.0.1:8081/?token=wrong-{TOKEN}", dump_dom=True)
         check("data-seq" not in wrong, "the browser with a wrong token gets no page")
-        # (a busy machine can take longer than one --timeout to run the page's script: try a few times)
-        for _ in range(3):
-            right = chromium(f"http://127.0.0.1:8081/?token={TOKEN}", dump_dom=True)
-            if '<span id="model" class="dim">model demo.imp' in right:
-                break
+        right = page_dom(f"http://127.0.0.1:8081/?token={TOKEN}",
+                         lambda d: '<span id="model" class="dim">model demo.imp' in d)
         (work / "token.html").write_text(right)
         # (the poses have stopped by now: the page proves its snapshot request by the model it names,
         # which only an admitted request returns; the cookie set with the page carries the token)
