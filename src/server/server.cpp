@@ -261,6 +261,7 @@ class Server::Loop {
       ++stats_.estimator_failures;
       return;
     }
+    const std::int64_t estimated = opt_.clock->now_us();
     std::int32_t status = 0;
     if (r.frame.degraded_mask != 0) status |= imupose::pose_t::STATUS_DEGRADED;
     if (r.calibration.active()) status |= imupose::pose_t::STATUS_CALIBRATING;
@@ -268,7 +269,10 @@ class Server::Loop {
     if (r.frame.held_mask != 0) status |= imupose::pose_t::STATUS_HELD;
     r.lcm->publish_sensor_frame(r.frame, seq_);
     r.lcm->publish_pose(r.frame, r.out, seq_, status, opt_.clock->now_us() - r.frame.newest_arrival);
-    stats_.last_latency_us = opt_.clock->now_us() - r.frame.newest_arrival;
+    const std::int64_t published = opt_.clock->now_us();
+    stats_.last_latency_us = published - r.frame.newest_arrival;
+    if (opt_.on_frame_published)
+      opt_.on_frame_published({seq_, r.frame.newest_arrival, estimated, published});
     ++seq_;
     ++stats_.frames_published;
     if (r.frame.degraded_mask != 0) ++stats_.frames_degraded;

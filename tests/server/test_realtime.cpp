@@ -4,8 +4,17 @@
 #include <spdlog/sinks/ostream_sink.h>
 #include <spdlog/spdlog.h>
 
+#include <pwd.h>
+#include <sched.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <cerrno>
+#include <iostream>
 #include <sstream>
+#include <thread>
 
 #include "imupose/core/error.hpp"
 #include "server/config.hpp"
@@ -136,6 +145,74 @@ TEST(ApplyRealtime, NothingRequestedMakesNoCall) {
   EXPECT_EQ(rec.sched_calls, 0);
   EXPECT_EQ(rec.lock_calls, 0);
   EXPECT_TRUE(rec.text.str().empty());
+}
+
+// With the real system calls. The policy is per thread: apply_realtime() moves the thread that calls it
+// (the daemon's loop) and no other one. Needs the permission (root or a sufficient RLIMIT_RTPRIO).
+TEST(RealtimeSystem, MovesTheCallingThreadOnly) {
+  auto log = spdlog::default_logger()->clone("rt_system");
+  RealtimeConfig c;
+  c.policy = SchedPolicy::kFifo;
+  c.priority = 7;
+  RealtimeOutcome out;
+  int policy = -1;
+  sched_param param{};
+  std::thread loop([&] {
+    out = apply_realtime(c, RealtimeSyscalls::system(), *log);
+    policy = ::sched_getscheduler(0);
+    (void)::sched_getparam(0, &param);
+  });
+  loop.join();
+  if (!out.scheduled) GTEST_SKIP() << "SCHED_FIFO not permitted here (no root, RLIMIT_RTPRIO < 7)";
+  EXPECT_EQ(policy, SCHED_FIFO);
+  EXPECT_EQ(param.sched_priority, 7);
+  EXPECT_EQ(::sched_getscheduler(0), SCHED_OTHER);  // the thread that started it is untouched
+}
+
+// What the systemd unit relies on: without privileges, RLIMIT_RTPRIO (LimitRTPRIO=) permits exactly the
+// priorities up to the limit. In a child that sets the limit to 10 (or keeps a lower hard limit it
+// cannot raise: without CAP_SYS_RESOURCE) and then drops root if it has it, as systemd does for the
+// unit: limit + 1 is refused and logged, the limit itself is granted (checked when the limit is >= 1).
+// Exit code: 0 both checked, 10 only the refusal (limit 0), 2 root could not be dropped, else the step.
+TEST(RealtimeSystem, RefusedAboveTheRtprioLimitAndGrantedUpToIt) {
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    // The limit first: once unprivileged the child could not raise it.
+    rlimit limit{10, 10};
+    if (::setrlimit(RLIMIT_RTPRIO, &limit) != 0 && ::getrlimit(RLIMIT_RTPRIO, &limit) != 0) ::_exit(3);
+    const int max_prio = static_cast<int>(std::min<rlim_t>(limit.rlim_max, 98));
+    if (::geteuid() == 0) {
+      const passwd* nobody = ::getpwnam("nobody");
+      if (nobody == nullptr || ::setgid(nobody->pw_gid) != 0 || ::setuid(nobody->pw_uid) != 0) ::_exit(2);
+    }
+    std::ostringstream text;
+    spdlog::logger log("rt_child", std::make_shared<spdlog::sinks::ostream_sink_st>(text));
+    RealtimeConfig c;
+    c.policy = SchedPolicy::kFifo;
+    c.priority = max_prio + 1;
+    if (apply_realtime(c, RealtimeSyscalls::system(), log).scheduled) ::_exit(4);
+    const std::string refused =
+        "realtime_scheduling_not_permitted policy=fifo priority=" + std::to_string(max_prio + 1);
+    if (text.str().find(refused) == std::string::npos) ::_exit(5);
+    if (::sched_getscheduler(0) != SCHED_OTHER) ::_exit(6);
+    if (max_prio < 1) ::_exit(10);
+    c.priority = max_prio;
+    if (!apply_realtime(c, RealtimeSyscalls::system(), log).scheduled) ::_exit(7);
+    sched_param p{};
+    if (::sched_getscheduler(0) != SCHED_FIFO || ::sched_getparam(0, &p) != 0 || p.sched_priority != max_prio)
+      ::_exit(8);
+    ::_exit(0);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  if (WEXITSTATUS(status) == 2) GTEST_SKIP() << "cannot drop root to 'nobody' here";
+  if (WEXITSTATUS(status) == 10) {
+    std::cout << "note: RLIMIT_RTPRIO is 0 and cannot be raised here: only the refusal was checked\n";
+    return;
+  }
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "failed at step " << WEXITSTATUS(status);
 }
 
 }  // namespace

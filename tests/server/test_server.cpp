@@ -2,6 +2,7 @@
 // memq:// LCM instance, reload with a corrupt model, calibration requests, stop. No timed tests: the
 // replay runs as fast as possible in recorded time with the master trigger.
 #include <gtest/gtest.h>
+#include <sched.h>
 #include <unistd.h>
 #include <lcm/lcm-cpp.hpp>
 
@@ -17,6 +18,8 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <thread>
+#include <vector>
 
 #include "imupose/core/error.hpp"
 #include "sensors/replay_source.hpp"
@@ -317,6 +320,57 @@ TEST_F(ServerLcm, EndedReplayIsLoggedAndStopsTheDaemon) {
       << log;
   EXPECT_NE(log.find("inputs_ended action=shutdown"), std::string::npos) << log;
   EXPECT_GT(s.stats().frames_published, 0U);
+}
+
+TEST_F(ServerLcm, FrameObserverSeesEveryPublishedFrameInOrderOnTheLoopThread) {
+  std::vector<FrameTiming> seen;
+  seen.reserve(1000);
+  std::thread::id observer_thread;
+  ServerOptions o = options();
+  o.on_frame_published = [&](const FrameTiming& t) {
+    seen.push_back(t);
+    observer_thread = std::this_thread::get_id();
+  };
+  Server s(dir_ + "server.yaml", o);
+  std::thread::id loop_thread;
+  std::thread loop([&] {
+    loop_thread = std::this_thread::get_id();
+    (void)s.run();  // ends with the replay
+  });
+  loop.join();
+  ASSERT_EQ(seen.size(), s.stats().frames_published);
+  ASSERT_FALSE(seen.empty());
+  EXPECT_EQ(observer_thread, loop_thread);
+  for (std::size_t k = 0; k < seen.size(); ++k) {
+    EXPECT_EQ(seen[k].seq, static_cast<std::int64_t>(k));
+    // The manual clock stands still: every stage reads the same time.
+    EXPECT_EQ(seen[k].arrival_us, 5'000'000'000);
+    EXPECT_EQ(seen[k].estimated_us, 5'000'000'000);
+    EXPECT_EQ(seen[k].published_us, 5'000'000'000);
+  }
+}
+
+// `realtime` moves the loop thread, which reads, estimates and publishes every frame, and nothing else:
+// the thread that built the Server keeps its policy.
+TEST_F(ServerLcm, RealtimePolicyIsTheLoopThreadsOwn) {
+  write_config("master", "a", "realtime: { policy: fifo, priority: 5 }\n");
+  int loop_policy = -1;
+  int loop_priority = -1;
+  ServerOptions o = options();
+  o.on_frame_published = [&](const FrameTiming&) {
+    sched_param p{};
+    loop_policy = ::sched_getscheduler(0);
+    loop_priority = ::sched_getparam(0, &p) == 0 ? p.sched_priority : -1;
+  };
+  Server s(dir_ + "server.yaml", o);
+  std::thread loop([&] { (void)s.run(); });
+  loop.join();
+  if (log_stream_->str().find("realtime_scheduling_not_permitted") != std::string::npos)
+    GTEST_SKIP() << "SCHED_FIFO not permitted here";
+  EXPECT_NE(log_stream_->str().find("realtime_scheduling policy=fifo priority=5"), std::string::npos);
+  EXPECT_EQ(loop_policy, SCHED_FIFO);
+  EXPECT_EQ(loop_priority, 5);
+  EXPECT_EQ(::sched_getscheduler(0), SCHED_OTHER);
 }
 
 TEST_F(ServerLcm, EndedReplayKeepsRunningWhenConfigured) {

@@ -19,6 +19,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -37,6 +38,15 @@ class LCM;
 
 namespace imupose::server {
 
+/// One published frame's way through the daemon, in the daemon's clock (µs): the newest sample's read()
+/// returned, the estimator returned, the pose's publish returned. seq is pose_t.seq.
+struct FrameTiming {
+  std::int64_t seq = 0;
+  std::int64_t arrival_us = 0;
+  std::int64_t estimated_us = 0;
+  std::int64_t published_us = 0;
+};
+
 struct ServerOptions {
   const sensors::Clock* clock = &sensors::SystemClock::instance();
   EstimatorLoader loader;  ///< required
@@ -47,6 +57,9 @@ struct ServerOptions {
   std::string lcm_url_override;            ///< non-empty: replaces lcm.url (tests: memq://)
   std::shared_ptr<lcm::LCM> lcm;           ///< non-null: use this instance (in-process memq:// tests)
   std::string cpu_latency_path = "/dev/cpu_dma_latency";  ///< PM QoS device (tests: a plain file)
+  /// Called on the loop thread after each published frame (benchmarks: per-stage latency); it runs on
+  /// the real-time path, so it must neither block nor allocate. Empty: nothing is called.
+  std::function<void(const FrameTiming&)> on_frame_published;
 };
 
 /// Counters of the running daemon (for tests and the status message).
