@@ -18,5 +18,5 @@ output: { trigger: master, master_site: left_wrist, rate_hz: 100, variance: 1 }
 # "Security and privacy" in poseserver.md before raising it.
 lcm: { url: "udpm://239.255.76.67:7667?ttl=0" }
 # Real-time scheduling after start-up (the unit grants LimitRTPRIO=20 and LimitMEMLOCK).
-realtime: { policy: fifo, priority: 20, lock_memory: 1 }
+realtime: { policy: fifo, priority: 20, lock_memory: 1, huge_pages: 1 }
 log_level: info

@@ -22,7 +22,7 @@ output: { trigger: rate, rate_hz: 100, variance: 1 }
 lcm: { url: "udpm://239.255.76.67:7667?ttl=0" }
 # Real-time scheduling and locked memory after start-up: keeps the packet -> publish latency low when
 # recorders or viewers keep the CPUs busy. The systemd unit grants it (LimitRTPRIO=, LimitMEMLOCK=).
-realtime: { policy: fifo, priority: 20, lock_memory: 1 }
+realtime: { policy: fifo, priority: 20, lock_memory: 1, huge_pages: 1 }
 timeouts: { degraded_ms: 50, hold_ms: 500, reconnect_min_ms: 100, reconnect_max_ms: 5000 }
 calibration:
   on_start: 0

@@ -7,7 +7,7 @@ namespace imupose::server {
 RealtimeConfig parse_realtime_config(const io::YamlNode& node, io::YamlReader& r) {
   RealtimeConfig c;
   if (!r.map(node, "realtime")) return c;
-  r.check_keys(node, "realtime", {"policy", "priority", "lock_memory"});
+  r.check_keys(node, "realtime", {"policy", "priority", "lock_memory", "huge_pages"});
   const std::string policy = r.string(node["policy"], "realtime.policy").value_or("unchanged");
   if (policy == "fifo") {
     c.policy = SchedPolicy::kFifo;
@@ -26,6 +26,7 @@ RealtimeConfig parse_realtime_config(const io::YamlNode& node, io::YamlReader& r
   if (prio != std::floor(prio)) r.fail("realtime.priority", "not a whole number");
   c.priority = static_cast<int>(prio);
   c.lock_memory = r.boolean(node["lock_memory"], "realtime.lock_memory").value_or(false);
+  c.huge_pages = r.boolean(node["huge_pages"], "realtime.huge_pages").value_or(false);
   return c;
 }
 

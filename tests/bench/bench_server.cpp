@@ -155,7 +155,7 @@ struct Rig {
     c << "output: { trigger: master, master_site: right_shin, variance: " << (variance_on ? 1 : 0)
       << " }\ntimeouts: { degraded_ms: 1000, hold_ms: 5000 }\n";
     if (cpu_latency_us >= 0) c << "latency: { cpu_dma_latency_us: " << cpu_latency_us << " }\n";
-    if (realtime) c << "realtime: { policy: fifo, priority: 20, lock_memory: 1 }\n";
+    if (realtime) c << "realtime: { policy: fifo, priority: 20, lock_memory: 1, huge_pages: 1 }\n";
     c.close();
     lcm = std::make_shared<lcm::LCM>("memq://");
     lcm->subscribe("IMUPOSE_POSE", &Rig::on_pose, this);

@@ -12,12 +12,15 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <fstream>
 #include <iostream>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 #include "imupose/core/error.hpp"
 #include "server/config.hpp"
+#include "server/huge_pages.hpp"
 #include "server/realtime.hpp"
 
 namespace {
@@ -59,6 +62,11 @@ TEST(RealtimeConfig, FifoWithPriorityAndLockedMemory) {
   EXPECT_EQ(parse("realtime: { policy: rr, priority: 99 }\n").policy, SchedPolicy::kRr);
   EXPECT_EQ(parse("realtime: { policy: other }\n").policy, SchedPolicy::kOther);
   EXPECT_TRUE(parse("realtime: { lock_memory: 1 }\n").requested());
+  EXPECT_FALSE(c.huge_pages);
+  const RealtimeConfig h = parse("realtime: { huge_pages: 1 }\n");
+  EXPECT_TRUE(h.huge_pages);
+  EXPECT_EQ(h.policy, SchedPolicy::kUnchanged);
+  EXPECT_TRUE(h.requested());
 }
 
 TEST(RealtimeConfig, RefusesWhatTheKernelWouldRefuseOrMisread) {
@@ -77,6 +85,8 @@ TEST(RealtimeConfig, RefusesWhatTheKernelWouldRefuseOrMisread) {
             std::string::npos);
   EXPECT_NE(parse_error("realtime: { policy: fifo, priority: 10, lock: 1 }\n").find("realtime.lock"),
             std::string::npos);
+  EXPECT_NE(parse_error("realtime: { huge_pages: maybe }\n").find("realtime.huge_pages"), std::string::npos);
+  EXPECT_NE(parse_error("realtime: { huge_page: 1 }\n").find("did you mean 'huge_pages'"), std::string::npos);
 }
 
 struct Recorder {
@@ -85,19 +95,27 @@ struct Recorder {
       std::make_shared<spdlog::logger>("rt", std::make_shared<spdlog::sinks::ostream_sink_st>(text));
   int sched_calls = 0;
   int lock_calls = 0;
+  std::string order;  // "h" huge pages, "l" lock, "s" scheduler, in call order
   SchedPolicy last_policy = SchedPolicy::kUnchanged;
   int last_priority = -1;
-  RealtimeSyscalls syscalls(int sched_err, int lock_err) {
+  RealtimeSyscalls syscalls(int sched_err, int lock_err, int huge_err = 0) {
     RealtimeSyscalls s;
     s.set_scheduler = [this, sched_err](SchedPolicy p, int prio) {
       ++sched_calls;
+      order += "s";
       last_policy = p;
       last_priority = prio;
       return sched_err;
     };
     s.lock_all_memory = [this, lock_err] {
       ++lock_calls;
+      order += "l";
       return lock_err;
+    };
+    s.use_huge_pages = [this, huge_err](std::size_t& bytes) {
+      order += "h";
+      bytes = huge_err == 0 ? std::size_t{34} << 20 : 0;
+      return huge_err;
     };
     return s;
   }
@@ -137,6 +155,32 @@ TEST(ApplyRealtime, RefusedIsLoggedOnceWithTheReasonAndTheDaemonRunsOn) {
   EXPECT_EQ(rec.lock_calls, 1);
 }
 
+// The memory work (collapse, then lock) is done before the thread turns real-time.
+TEST(ApplyRealtime, HugePagesThenTheLockThenThePolicyAllLogged) {
+  Recorder rec;
+  RealtimeConfig c;
+  c.huge_pages = true;
+  c.lock_memory = true;
+  c.policy = SchedPolicy::kFifo;
+  c.priority = 20;
+  const RealtimeOutcome out = apply_realtime(c, rec.syscalls(0, 0), *rec.log);
+  EXPECT_EQ(rec.order, "hls");
+  EXPECT_EQ(out.huge_page_bytes, std::size_t{34} << 20);
+  EXPECT_NE(rec.text.str().find("huge_pages mib=34"), std::string::npos) << rec.text.str();
+
+  Recorder refused;
+  const RealtimeOutcome none = apply_realtime(c, refused.syscalls(0, 0, EINVAL), *refused.log);
+  EXPECT_EQ(none.huge_page_bytes, 0U);
+  EXPECT_TRUE(none.locked);  // the lock and the policy do not depend on it
+  EXPECT_TRUE(none.scheduled);
+  const std::string t = refused.text.str();
+  EXPECT_NE(
+      t.find("huge_pages_failed error=\"" + std::string(std::strerror(EINVAL)) + "\" running_without=1"),
+      std::string::npos)
+      << t;
+  EXPECT_NE(t.find("transparent_hugepage/enabled"), std::string::npos) << t;
+}
+
 TEST(ApplyRealtime, NothingRequestedMakesNoCall) {
   Recorder rec;
   const RealtimeOutcome out = apply_realtime(RealtimeConfig{}, rec.syscalls(EPERM, EPERM), *rec.log);
@@ -167,6 +211,34 @@ TEST(RealtimeSystem, MovesTheCallingThreadOnly) {
   EXPECT_EQ(policy, SCHED_FIFO);
   EXPECT_EQ(param.sched_priority, 7);
   EXPECT_EQ(::sched_getscheduler(0), SCHED_OTHER);  // the thread that started it is untouched
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::string text, line;
+  while (std::getline(in, line)) text += line + "\n";
+  return text;
+}
+
+// kB of anonymous huge pages of this process.
+long anon_huge_kb() {
+  const std::string t = read_text("/proc/self/smaps_rollup");
+  const auto at = t.find("AnonHugePages:");
+  return at == std::string::npos ? -1 : std::stol(t.substr(at + 14));
+}
+
+// The real madvise calls on a 16 MiB block like a model's matrices: it ends up in huge pages.
+TEST(RealtimeSystem, HugePagesBackTheHeap) {
+  const std::string thp = read_text("/sys/kernel/mm/transparent_hugepage/enabled");
+  if (thp.empty() || thp.find("[never]") != std::string::npos)
+    GTEST_SKIP() << "transparent huge pages are off here";
+  std::vector<double> model(std::size_t{2} << 20, 1.0);  // 16 MiB, touched
+  const long before = anon_huge_kb();
+  const HugePageOutcome h = back_with_huge_pages();
+  if (h.bytes == 0 && h.error == EINVAL) GTEST_SKIP() << "no MADV_COLLAPSE (Linux < 6.1)";
+  EXPECT_GE(h.bytes, std::size_t{14} << 20);  // the block less at most 2 MiB of alignment
+  EXPECT_GE(anon_huge_kb() - before, 14 * 1024);
+  EXPECT_EQ(model[model.size() / 2], 1.0);  // contents unchanged
 }
 
 // What the systemd unit relies on: without privileges, RLIMIT_RTPRIO (LimitRTPRIO=) permits exactly the
