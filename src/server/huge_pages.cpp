@@ -8,11 +8,15 @@
 #include <cstdio>
 #include <cstring>
 
-#ifndef MADV_COLLAPSE
-#define MADV_COLLAPSE 25  // Linux 6.1 (uapi asm-generic/mman-common.h); older kernels answer EINVAL
-#endif
-
 namespace imupose::server {
+
+namespace {
+#ifdef MADV_COLLAPSE
+constexpr int kMadvCollapse = MADV_COLLAPSE;
+#else
+constexpr int kMadvCollapse = 25;  // Linux 6.1 (uapi asm-generic/mman-common.h); older kernels: EINVAL
+#endif
+}  // namespace
 
 HugePageOutcome back_with_huge_pages() noexcept {
   constexpr std::uintptr_t kHugePage = std::uintptr_t{2} << 20;
@@ -37,9 +41,9 @@ HugePageOutcome back_with_huge_pages() noexcept {
     begin = (begin + kHugePage - 1) & ~(kHugePage - 1);
     end &= ~(kHugePage - 1);
     if (end <= begin) continue;
-    void* p = reinterpret_cast<void*>(begin);
+    void* p = reinterpret_cast<void*>(begin);  // NOLINT(performance-no-int-to-ptr): from /proc/self/maps
     const std::size_t n = end - begin;
-    if (::madvise(p, n, MADV_HUGEPAGE) != 0 || ::madvise(p, n, MADV_COLLAPSE) != 0) {
+    if (::madvise(p, n, MADV_HUGEPAGE) != 0 || ::madvise(p, n, kMadvCollapse) != 0) {
       out.error = errno;
       continue;
     }

@@ -18,10 +18,10 @@
 //
 // The *_100Hz variants (scripts/bench-latency-load runs them beside CPU-bound neighbours) split the
 // device from the daemon, as in operation: the daemon runs its real loop (Server::run) on a thread of its
-// own, and *_realtime gives it `realtime: { policy: fifo, priority: 20, lock_memory: 1 }`, which the
-// daemon applies to that loop thread itself. The benchmark thread is the device: it writes the four
-// packets every 10 ms (absolute deadlines) at SCHED_FIFO priority kDevicePriority when permitted, in
-// both variants, because a real sensor's bytes enter the kernel from the USB host controller's
+// own, and *_realtime gives it `realtime: { policy: fifo, priority: 20, lock_memory: 1, huge_pages: 1 }`,
+// which the daemon applies to that loop thread (and its memory) itself. The benchmark thread is the device:
+// it writes the four packets every 10 ms (absolute deadlines) at SCHED_FIFO priority kDevicePriority when
+// permitted, in both variants, because a real sensor's bytes enter the kernel from the USB host controller's
 // interrupt, which no user-space load delays. From there on the path is the product's: on a pty the
 // kernel hands the bytes to the reader through the tty flip-buffer work item (a time-sharing kworker,
 // as for a USB-serial adapter), on a FIFO (*_fifo) the writer wakes the reader directly (as hidraw does
