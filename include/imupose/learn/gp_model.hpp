@@ -31,6 +31,7 @@
 #include "imupose/core/error.hpp"
 #include "imupose/core/standardizer.hpp"
 #include "imupose/learn/detail/kernel_exp.hpp"
+#include "imupose/learn/detail/kernel_expansion.hpp"
 #include "imupose/learn/detail/lower_solve.hpp"
 #include "imupose/learn/detail/squared_distances.hpp"
 #include "imupose/learn/se_kernel.hpp"
@@ -114,12 +115,29 @@ enum class VarianceKind : std::uint8_t {
   kLatent,       ///< k(z*,z*) = α²: variance of the noise-free function
 };
 
+namespace detail {
+/// The posterior mean (Eq. 6) minus ȳ as a kernel expansion: Σ_i (K⁻¹(Y − ȳ))_ij α² exp(−Σ_f
+/// (z_f − X_if)²/(2β_f²)), i.e. scales s_f = 1/(√2 β_f) and offset log α².
+inline PackedKernelExpansion gp_mean_expansion(const GpModel& m) {
+  const Eigen::Index d = m.input_dim();
+  Eigen::VectorXd scale(d);
+  for (Eigen::Index f = 0; f < d; ++f)
+    scale(f) = std::sqrt(0.5) * std::exp(-m.params.log_beta(m.params.kind == KernelKind::kArd ? f : 0));
+  return PackedKernelExpansion(m.x_train, scale, 2.0 * m.params.log_alpha, m.weights);
+}
+}  // namespace detail
+
 /// Per-model scratch for allocation-free single-frame prediction. Size it once (constructor or
-/// reserve()) at start-up; an Estimator keeps one per activity model.
+/// reserve()) at start-up, from the model it will serve; an Estimator keeps one per activity model.
 struct GpScratch {
   Eigen::VectorXd z;  ///< standardised input (d)
-  Eigen::VectorXd w;  ///< per-input weights 1/β_f² (d)
+  Eigen::VectorXd w;  ///< per-input weights 1/β_f² (d; the direct path without `mean_expansion`)
+  Eigen::VectorXd u;  ///< z scaled for the packed mean (d)
   Eigen::VectorXd k;  ///< cross-covariances k*, then L⁻¹k* (M)
+  /// The model's X, θ and weights re-laid for the per-frame mean (detail/kernel_expansion.hpp), built
+  /// by reserve() from the model; it stays valid while that model's X, θ and weights do. Null (or
+  /// sized for another model): predict_frame computes k* and the mean directly from the model.
+  std::shared_ptr<const detail::PackedKernelExpansion> mean_expansion;
   /// Optional: m.chol_lower re-laid for the AVX2 variance solve (detail/lower_solve.hpp), built by
   /// whoever owns the model and keeps it unchanged (the Estimator does). Null: the solve reads L.
   std::shared_ptr<const detail::PackedLowerFactor> packed_factor;
@@ -128,7 +146,9 @@ struct GpScratch {
   void reserve(const GpModel& m) {
     z.resize(m.input_dim());
     w.resize(m.input_dim());
+    u.resize(m.input_dim());
     k.resize(m.num_train());
+    mean_expansion = std::make_shared<const detail::PackedKernelExpansion>(detail::gp_mean_expansion(m));
   }
   [[nodiscard]] bool fits(const GpModel& m) const noexcept {
     return z.size() == m.input_dim() && w.size() == m.input_dim() && k.size() == m.num_train();
@@ -144,17 +164,24 @@ inline bool predict_frame(const GpModel& m, const Eigen::Ref<const Eigen::Vector
   const Eigen::Index d = m.input_dim();
   if (x.size() != d || mean.size() != m.output_dim() || !scratch.fits(m) || !x.allFinite()) return false;
   m.input_standardizer.apply_to(x, scratch.z);
-  // Squared scaled distances Σ_f (z_f − X_if)²/β_f² to the M training inputs.
   const Eigen::Index n = m.num_train();
   auto& k = scratch.k;
-  const bool ard = m.params.kind == KernelKind::kArd;
-  const double w_iso = std::exp(-2.0 * m.params.log_beta(0));
-  for (Eigen::Index f = 0; f < d; ++f) scratch.w(f) = ard ? std::exp(-2.0 * m.params.log_beta(f)) : w_iso;
-  detail::weighted_squared_distances(m.x_train, scratch.z.data(), scratch.w.data(), k);
   const double log_a2 = 2.0 * m.params.log_alpha;
-  k.array() = log_a2 - 0.5 * k.array();
-  detail::kernel_exp(k.data(), n);
-  mean.noalias() = m.weights.transpose() * k;
+  const detail::PackedKernelExpansion* packed = scratch.mean_expansion.get();
+  if (packed != nullptr && packed->size() == n && packed->dim() == d && packed->outputs() == m.output_dim() &&
+      scratch.u.size() == d) {
+    // k* (into scratch.k, as on the direct path) and (K⁻¹(Y − ȳ))ᵀk* in one pass.
+    packed->evaluate(scratch.z.data(), scratch.u.data(), k.data(), mean.data());
+  } else {
+    // Squared scaled distances Σ_f (z_f − X_if)²/β_f² to the M training inputs.
+    const bool ard = m.params.kind == KernelKind::kArd;
+    const double w_iso = std::exp(-2.0 * m.params.log_beta(0));
+    for (Eigen::Index f = 0; f < d; ++f) scratch.w(f) = ard ? std::exp(-2.0 * m.params.log_beta(f)) : w_iso;
+    detail::weighted_squared_distances(m.x_train, scratch.z.data(), scratch.w.data(), k);
+    k.array() = log_a2 - 0.5 * k.array();
+    detail::kernel_exp(k.data(), n);
+    mean.noalias() = m.weights.transpose() * k;
+  }
   mean += m.y_mean;
   if (variance != nullptr) {
     detail::lower_solve_in_place(m.chol_lower.topLeftCorner(n, n), scratch.packed_factor.get(), k);

@@ -24,6 +24,7 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <memory>
 #include <set>
 #include <string>
 #include <vector>
@@ -31,6 +32,7 @@
 #include "imupose/core/error.hpp"
 #include "imupose/core/standardizer.hpp"
 #include "imupose/learn/detail/kernel_exp.hpp"
+#include "imupose/learn/detail/kernel_expansion.hpp"
 #include "imupose/learn/detail/squared_distances.hpp"
 
 namespace imupose {
@@ -38,8 +40,13 @@ namespace imupose {
 /// Per-frame scratch memory for SvmModel prediction (make one per stream with SvmModel::workspace()).
 struct SvmWorkspace {
   Eigen::VectorXd z;         ///< standardised input (d)
+  Eigen::VectorXd u;         ///< z scaled for the packed expansion (d)
   Eigen::VectorXd kernel;    ///< K(sv_s, z) for every support vector (S)
   Eigen::VectorXd decision;  ///< decision values (N)
+  /// The model's support vectors, γ and coefficients re-laid for the per-frame decision values
+  /// (detail/kernel_expansion.hpp), built by workspace(): make a new workspace after changing them.
+  /// Null (or sized for another model): decision_values() reads the model's matrices directly.
+  std::shared_ptr<const detail::PackedKernelExpansion> expansion;
 };
 
 struct SvmModel {
@@ -95,8 +102,12 @@ struct SvmModel {
   [[nodiscard]] SvmWorkspace workspace() const {
     SvmWorkspace w;
     w.z.resize(dim());
+    w.u.resize(dim());
     w.kernel.resize(num_support_vectors());
     w.decision.resize(num_classes());
+    // exp(−γ|sv − z|²) = exp(−Σ_f (√γ sv_f − √γ z_f)²): scales √γ, offset 0.
+    w.expansion = std::make_shared<const detail::PackedKernelExpansion>(
+        support_vectors, Eigen::VectorXd::Constant(dim(), std::sqrt(gamma)), 0.0, coefficients);
     return w;
   }
 
@@ -105,10 +116,17 @@ struct SvmModel {
   void decision_values(const Eigen::Ref<const Eigen::VectorXd>& x, SvmWorkspace& ws,
                        Eigen::Ref<Eigen::VectorXd> out) const noexcept {
     standardizer.apply_to(x, ws.z);
-    detail::weighted_squared_distances(support_vectors, ws.z.data(), nullptr, ws.kernel);  // |sv_s - z|^2
-    ws.kernel.array() = -gamma * ws.kernel.array();
-    detail::kernel_exp(ws.kernel.data(), ws.kernel.size());
-    out.noalias() = coefficients.transpose() * ws.kernel;
+    const detail::PackedKernelExpansion* packed = ws.expansion.get();
+    if (packed != nullptr && packed->size() == num_support_vectors() && packed->dim() == dim() &&
+        packed->outputs() == num_classes() && ws.u.size() == dim() &&
+        ws.kernel.size() == num_support_vectors()) {
+      packed->evaluate(ws.z.data(), ws.u.data(), ws.kernel.data(), out.data());
+    } else {
+      detail::weighted_squared_distances(support_vectors, ws.z.data(), nullptr, ws.kernel);  // |sv_s - z|^2
+      ws.kernel.array() = -gamma * ws.kernel.array();
+      detail::kernel_exp(ws.kernel.data(), ws.kernel.size());
+      out.noalias() = coefficients.transpose() * ws.kernel;
+    }
     out += bias;
   }
 

@@ -1,7 +1,7 @@
 // GpModel prediction (Eq. 4 and 6): mean and variance against scikit-learn at fixed θ, the variance
 // against a direct solve, exact priors far from the data, no subnormal kernel values, the allocation-free
-// single frame and its checks. Models come from make_gp_model/train_gp (gp_training.hpp) as fixtures;
-// the fit itself is tested in test_gp_training.cpp.
+// single frame and its checks, the packed mean against the direct one. Models come from
+// make_gp_model/train_gp (gp_training.hpp) as fixtures; the fit itself is tested in test_gp_training.cpp.
 // Eigen's runtime allocation check: with EIGEN_RUNTIME_NO_MALLOC every Eigen heap allocation calls
 // eigen_assert, which we route to a flag so the test can assert that single-frame prediction allocates
 // nothing (NDEBUG would otherwise compile eigen_assert away).
@@ -213,6 +213,41 @@ TEST(GpModel, SingleFrameMatchesBatchAndIsAllocationFree) {
   Eigen::internal::set_is_malloc_allowed(true);
   EXPECT_TRUE(g_eigen_assert_failed);
   fresh.setZero();
+}
+
+// The scratch's packed expansion of the mean (detail/kernel_expansion.hpp) against the direct path
+// (a scratch without it: distances, exp and Eigen's product on the model's own matrices), for training
+// sets that are and are not multiples of the expansion's lanes and chunks, isotropic and ARD kernels.
+TEST(GpModel, PackedMeanEqualsTheDirectComputation) {
+  for (const int m_train : {2, 3, 17, 500, 1001})  // a GP needs two rows; n = 1: test_kernel_expansion
+    for (const int d : {1, 5, 12}) {
+      SCOPED_TRACE("M " + std::to_string(m_train) + " d " + std::to_string(d));
+      const GpData dat = smooth_data(m_train, d, 7, 0.05, static_cast<unsigned>(m_train + d));
+      const bool ard = d == 5;
+      const SeKernelParams p = ard ? SeKernelParams::ard(1.3, Eigen::VectorXd::LinSpaced(d, 0.5, 2.0), 0.1)
+                                   : SeKernelParams::isotropic(1.3, 0.8 * std::sqrt(d), 0.1);
+      const GpModel m = make_gp_model("a", dat.x, dat.y, p, Standardizer::fit(dat.x));
+      GpScratch packed(m);
+      ASSERT_NE(packed.mean_expansion, nullptr);
+      GpScratch direct(m);
+      direct.mean_expansion.reset();
+      const double a2 = std::exp(2 * m.params.log_alpha);
+      const double g2 = std::exp(2 * m.params.log_gamma);
+      const Eigen::MatrixXd probe = Eigen::MatrixXd::Random(6, d) * 2.5;
+      Eigen::VectorXd mean_packed(7);
+      Eigen::VectorXd mean_direct(7);
+      for (Eigen::Index i = 0; i < probe.rows(); ++i) {
+        double var_packed = 0;
+        double var_direct = 0;
+        ASSERT_TRUE(predict_frame(m, probe.row(i).transpose(), mean_packed, packed, &var_packed));
+        ASSERT_TRUE(predict_frame(m, probe.row(i).transpose(), mean_direct, direct, &var_direct));
+        // Each output to 1e-12 of Σ_i |w_ij| k_i, the size of its terms.
+        const Eigen::VectorXd scale = m.weights.cwiseAbs().transpose() * direct.k.cwiseAbs();
+        for (Eigen::Index j = 0; j < 7; ++j)
+          EXPECT_NEAR(mean_packed(j), mean_direct(j), 1e-12 * scale(j) + 1e-15 * std::abs(m.y_mean(j)));
+        EXPECT_NEAR(var_packed, var_direct, 1e-9 * (a2 + g2));
+      }
+    }
 }
 
 TEST(GpModel, SingleFrameRejectsWrongSizesWithoutThrowing) {

@@ -1,12 +1,13 @@
 // SvmModel: allocation-free prediction, the standardisation before the kernel, far-field decisions,
-// normalised Platt probabilities and validation (models are built with train_one_vs_all as fixtures;
-// the training itself is tested in test_svm_training.cpp).
+// normalised Platt probabilities, the packed decision values against the direct ones, and validation (models
+// are built with train_one_vs_all as fixtures; the training itself is tested in test_svm_training.cpp).
 #include "support/alloc_counter.hpp"  // first: replaces operator new, enables Eigen's malloc check
 
 #include "imupose/learn/svm_model.hpp"
 
 #include <gtest/gtest.h>
 
+#include <random>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,42 @@ TEST(SvmModel, FarFromTheSupportVectorsTheDecisionIsTheBias) {
   m.decision_values(Eigen::Vector3d::Constant(1e4), ws, out);
   EXPECT_EQ(out, m.bias);
   EXPECT_EQ(ws.kernel, Eigen::VectorXd::Zero(ws.kernel.size()));
+}
+
+// The workspace's packed expansion (detail/kernel_expansion.hpp) against the direct path (a workspace
+// without it), the kernel row included, for union sizes around the expansion's lanes and chunks.
+TEST(SvmModel, PackedDecisionValuesEqualTheDirectComputation) {
+  std::mt19937_64 rng(8);
+  std::normal_distribution<double> n01;
+  for (const Eigen::Index s : {1, 3, 17, 500, 1001, 2000})
+    for (const Eigen::Index d : {1, 8, 12}) {
+      SvmModel m;
+      m.class_names = {"a", "b", "c", "d", "e", "f"};
+      m.gamma = 1.0 / static_cast<double>(d);
+      m.c = 1;
+      m.support_vectors = Eigen::MatrixXd::NullaryExpr(s, d, [&] { return n01(rng); });
+      m.coefficients = Eigen::MatrixXd::NullaryExpr(s, 6, [&] { return n01(rng); });
+      m.bias = Eigen::VectorXd::NullaryExpr(6, [&] { return n01(rng); });
+      m.standardizer = Standardizer::fit(m.support_vectors);
+      m.validate();
+      SvmWorkspace packed = m.workspace();
+      ASSERT_NE(packed.expansion, nullptr);
+      SvmWorkspace direct = m.workspace();
+      direct.expansion.reset();
+      for (int t = 0; t < 4; ++t) {
+        const Eigen::VectorXd x = Eigen::VectorXd::NullaryExpr(d, [&] { return 1.5 * n01(rng); });
+        Eigen::VectorXd a(6);
+        Eigen::VectorXd b(6);
+        m.decision_values(x, packed, a);
+        m.decision_values(x, direct, b);
+        for (Eigen::Index i = 0; i < s; ++i)
+          ASSERT_NEAR(packed.kernel(i), direct.kernel(i), 1e-12 * direct.kernel(i))
+              << "S " << s << " d " << d;
+        const Eigen::VectorXd scale = m.coefficients.cwiseAbs().transpose() * direct.kernel;
+        for (Eigen::Index k = 0; k < 6; ++k)
+          ASSERT_NEAR(a(k), b(k), 1e-12 * scale(k) + 1e-15 * std::abs(m.bias(k))) << "S " << s << " d " << d;
+      }
+    }
 }
 
 TEST(SvmModel, StandardizerIsAppliedBeforeTheKernel) {

@@ -1,12 +1,15 @@
 // detail::kernel_exp: within 2 ulps of std::exp, Eigen's own array exp bit for bit apart from the
-// subnormal flush, the flush itself, and the dispatched AVX2 path bitwise equal to the portable one.
+// subnormal flush, the flush itself, and the dispatched AVX2 path bitwise equal to the portable one;
+// kernel_exp_fma_lanes within 2 ulps of std::exp with the same flush.
 #include "imupose/learn/detail/kernel_exp.hpp"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -14,6 +17,12 @@
 
 namespace imupose::detail {
 namespace {
+
+#ifdef IMUPOSE_AVX2_DISPATCH
+__attribute__((target("avx2,fma"))) void exp_fma_four(const double* x, double* y) {
+  _mm256_storeu_pd(y, kernel_exp_fma_lanes(_mm256_loadu_pd(x)));
+}
+#endif
 
 using testing::bitwise_equal;
 using testing::ulps;
@@ -81,6 +90,63 @@ TEST(KernelExp, Avx2PathEqualsPortablePathBitwise) {
     for (std::size_t i = 0; i < a.size(); ++i)
       ASSERT_TRUE(bitwise_equal(a[i], b[i])) << "n " << n << " i " << i;
   }
+#endif
+}
+
+#ifdef IMUPOSE_AVX2_DISPATCH
+std::vector<double> fma_lanes(const std::vector<double>& x) {
+  std::vector<double> y(x.size() + 3, 0.0);
+  std::vector<double> padded = x;
+  padded.resize(y.size(), 0.0);
+  for (std::size_t i = 0; i < x.size(); i += 4) exp_fma_four(padded.data() + i, y.data() + i);
+  y.resize(x.size());
+  return y;
+}
+#endif
+
+// The division-free exp of the kernel expansions: within 2 ulps of std::exp (the same bound as the
+// Eigen-equal one above) over the whole range from the flush to the overflow clamp.
+TEST(KernelExp, FmaLanesWithinTwoUlpsOfStdExpAboveTheFlush) {
+  SKIP_WITHOUT_AVX2();
+#ifdef IMUPOSE_AVX2_DISPATCH
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> u(-690.0, 709.0);
+  std::uniform_real_distribution<double> small(-1.0, 1.0);
+  std::vector<double> x(40000);
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = i % 2 == 0 ? u(rng) : small(rng);
+  for (double v : {0.0, -0.0, 1.0, -1.0, 0.5 * std::log(2.0), -0.5 * std::log(2.0), 709.0, -690.0})
+    x.push_back(v);
+  const std::vector<double> y = fma_lanes(x);
+  double worst = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) worst = std::max(worst, ulps(y[i], std::exp(x[i])));
+  EXPECT_LE(worst, 2.0);
+  EXPECT_EQ(fma_lanes({0.0})[0], 1.0);
+#endif
+}
+
+TEST(KernelExp, FmaLanesFlushAndClampLikeKernelExp) {
+  SKIP_WITHOUT_AVX2();
+#ifdef IMUPOSE_AVX2_DISPATCH
+  std::vector<double> x;
+  for (double v = -760.0; v <= -680.0; v += 0.01) x.push_back(v);
+  x.push_back(-1e300);
+  x.push_back(-std::numeric_limits<double>::infinity());
+  x.push_back(1e300);
+  const std::vector<double> y = fma_lanes(x);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    ASSERT_NE(std::fpclassify(y[i]), FP_SUBNORMAL) << "x = " << x[i];
+    if (x[i] <= kKernelExpClampBelow) {
+      ASSERT_EQ(y[i], 0.0) << "x = " << x[i];
+    }
+    if (x[i] < 709 && std::exp(x[i]) >= 2 * kKernelExpFlushBelow) {
+      ASSERT_GT(y[i], 0.0) << "x = " << x[i];
+    }
+    if (y[i] != 0.0) {
+      ASSERT_GE(y[i], kKernelExpFlushBelow);
+    }
+  }
+  EXPECT_EQ(y.back(), fma_lanes({709.0})[0]);  // clamped above: finite, not inf
+  EXPECT_TRUE(std::isfinite(y.back()));
 #endif
 }
 
