@@ -1,6 +1,7 @@
 // The per-frame kernels with a runtime-dispatched AVX2 path (detail/cpu_dispatch.hpp), each as its
 // portable (SSE2 in the default build) and its AVX2 version, at the sizes of the daemon's 6×500
-// model: the SVM's kernel row (2205 support vectors, d = 12) and one GP (M = 500, 35 outputs).
+// model: the SVM's kernel row (2205 support vectors, d = 12) and one GP (M = 500, 35 outputs), and the
+// packed kernel expansion that the per-frame GP mean and SVM decision values run on.
 // BM_LowerSolve500 path:2 is the packed layout the Estimator uses. BM_PredictFrame/far is a GP frame far from
 // the training data, whose kernel values underflow: the case the subnormal flush of kernel_exp.hpp is for. In
 // builds that target AVX2 themselves (or other CPUs) only the portable rows run. IMUPOSE_NO_AVX2=1 makes the
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "imupose/learn/detail/kernel_exp.hpp"
+#include "imupose/learn/detail/kernel_expansion.hpp"
 #include "imupose/learn/detail/lower_solve.hpp"
 #include "imupose/learn/detail/squared_distances.hpp"
 #include "imupose/learn/gp_training.hpp"
@@ -105,6 +107,36 @@ BENCHMARK(BM_LowerSolve500)
     ->ArgNames({"path", "cold"})
     ->ArgsProduct({{0, 1, 2}, {0, 1}})
     ->UseManualTime()
+    ->Unit(benchmark::kMicrosecond);
+
+// The per-frame kernel expansion (detail/kernel_expansion.hpp) as the GP mean (range(1) = 0: M = 500,
+// d = 8, D = 35) and the SVM decision values (1: 2000 support vectors, d = 8, 6 classes) evaluate it.
+void BM_KernelExpansion(benchmark::State& state) {
+  if (skip_unless_available(state)) return;
+  const bool gp = state.range(1) == 0;
+  const Eigen::Index n = gp ? 500 : 2000;
+  const Eigen::Index outputs = gp ? 35 : 6;
+  const Eigen::MatrixXd x = gaussian(n, 8, 8);
+  const Eigen::MatrixXd c = gaussian(n, outputs, 9);
+  const imupose::detail::PackedKernelExpansion e(x, Eigen::VectorXd::Constant(8, gp ? 0.35 : 0.354), 0.0, c);
+  const Eigen::MatrixXd probes = gaussian(8, 64, 10);  // one frame per column
+  Eigen::VectorXd scaled(8);
+  Eigen::VectorXd out(outputs);
+  Eigen::Index i = 0;
+  for (auto _ : state) {
+    const double* z = probes.data() + 8 * (i++ & 63);
+    if (state.range(0) == 0) e.evaluate_generic(z, scaled.data(), nullptr, out.data());
+#ifdef IMUPOSE_AVX2_DISPATCH
+    else
+      e.evaluate_avx2(z, scaled.data(), nullptr, out.data());
+#endif
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+}
+BENCHMARK(BM_KernelExpansion)
+    ->ArgNames({"avx2", "svm"})
+    ->ArgsProduct({{0, 1}, {0, 1}})
     ->Unit(benchmark::kMicrosecond);
 
 // One GP frame (mean + variance, M = 500, d = 12, D = 35) through the library's dispatch, near the
