@@ -6,6 +6,8 @@
 // an equivalent set is generated here (fixed seed). Features are standardised before timing starts.
 #include <benchmark/benchmark.h>
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
@@ -158,11 +160,10 @@ imupose::SvmModel synthetic_svm(Eigen::Index s, int classes, int dim, std::uint3
   return m;
 }
 
-// Full Estimator::update: SVM (range(0) support vectors, 6 classes) + 15-frame histogram + GP mean of
-// the active activities; 6 activity GPs of M = 500, d = 8, D = 35. range(1) = 1: one activity active
-// (class 0 always wins), 2: two activities alternate so the window blends two GPs. Counters p50/p99
-// are per-update wall times measured around each call.
-void BM_EstimatorUpdate(benchmark::State& state) {
+// The Estimator of the update benchmarks: SVM with `support_vectors` (6 classes) + 15-frame histogram +
+// 6 activity GPs of M = 500, d = 8, D = 35; `active` = 1: class 0 always wins, 2: classes 0 and 1
+// share the decision by the SV terms, so the window blends two GPs.
+imupose::Estimator update_benchmark_estimator(Eigen::Index support_vectors, int active) {
   const int classes = 6;
   const int dim = 8;
   const int outputs = 35;
@@ -178,14 +179,32 @@ void BM_EstimatorUpdate(benchmark::State& state) {
     o.initial = imupose::SeKernelParams::isotropic(1.0, 2.0, 0.1);
     gps.push_back(imupose::train_gp("c" + std::to_string(a), x, y, o).model);
   }
-  imupose::SvmModel svm = synthetic_svm(state.range(0), classes, dim, 11);
-  svm.bias(0) = 100.0;  // class 0 always wins ...
-  const bool two = state.range(1) == 2;
-  if (two) svm.bias(1) = 100.0;  // ... or classes 0 and 1 share the decision by the SV terms
-  imupose::Estimator est(gps, svm, imupose::WindowSettings{});
+  imupose::SvmModel svm = synthetic_svm(support_vectors, classes, dim, 11);
+  svm.bias(0) = 100.0;
+  if (active == 2) svm.bias(1) = 100.0;
+  return imupose::Estimator(gps, svm, imupose::WindowSettings{});
+}
+
+std::vector<Eigen::VectorXd> update_benchmark_frames() {
+  std::mt19937 rng(8);
+  std::normal_distribution<double> n01;
   std::vector<Eigen::VectorXd> frames;
-  frames.reserve(64);
-  for (int i = 0; i < 64; ++i) frames.push_back(Eigen::VectorXd::NullaryExpr(dim, [&] { return n01(rng); }));
+  for (int i = 0; i < 64; ++i) frames.push_back(Eigen::VectorXd::NullaryExpr(8, [&] { return n01(rng); }));
+  return frames;
+}
+
+void set_percentiles(benchmark::State& state, std::vector<double>& us) {
+  std::sort(us.begin(), us.end());
+  if (us.empty()) return;
+  state.counters["p50_us"] = us[us.size() / 2];
+  state.counters["p99_us"] = us[us.size() * 99 / 100];
+}
+
+// Full Estimator::update (update_benchmark_estimator with range(0) support vectors and range(1)
+// active GPs). Counters p50/p99 are per-update wall times measured around each call.
+void BM_EstimatorUpdate(benchmark::State& state) {
+  imupose::Estimator est = update_benchmark_estimator(state.range(0), static_cast<int>(state.range(1)));
+  const std::vector<Eigen::VectorXd> frames = update_benchmark_frames();
   std::vector<double> us;
   us.reserve(1 << 20);
   std::size_t i = 0;
@@ -198,11 +217,7 @@ void BM_EstimatorUpdate(benchmark::State& state) {
     evaluated += est.evaluated_models();
     if (us.size() < us.capacity()) us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
   }
-  std::sort(us.begin(), us.end());
-  if (!us.empty()) {
-    state.counters["p50_us"] = us[us.size() / 2];
-    state.counters["p99_us"] = us[us.size() * 99 / 100];
-  }
+  set_percentiles(state, us);
   state.counters["gps_evaluated"] = evaluated / static_cast<double>(state.iterations());
 }
 BENCHMARK(BM_EstimatorUpdate)
@@ -210,6 +225,46 @@ BENCHMARK(BM_EstimatorUpdate)
     ->Args({2000, 1})
     ->Args({2000, 2})
     ->Unit(benchmark::kMicrosecond);
+
+// The same update, with the calls that overlap a pre-emption left out of p50/p99: those during which
+// the kernel switched the thread out, and those right after it was (its caches then hold the other
+// task's data: the update's ~0.5 MB of packed models come back from L3). Both are told by the thread's
+// involuntary context-switch count (getrusage RUSAGE_THREAD, read outside the timed interval) and
+// counted in `preempted_share` and `after_preemption_share`. On a machine shared with other work this
+// separates the update's own spread from the waits for a core and their cold caches. Per-iteration
+// times include the two getrusage calls; use BM_EstimatorUpdate for those.
+void BM_EstimatorUpdateUnpreempted(benchmark::State& state) {
+  imupose::Estimator est = update_benchmark_estimator(state.range(0), static_cast<int>(state.range(1)));
+  const std::vector<Eigen::VectorXd> frames = update_benchmark_frames();
+  std::vector<double> us;
+  us.reserve(1 << 20);
+  std::size_t i = 0;
+  std::int64_t during = 0;
+  std::int64_t after_switch = 0;
+  rusage before{};
+  rusage after{};
+  getrusage(RUSAGE_THREAD, &after);
+  for (auto _ : state) {
+    const long last = after.ru_nivcsw;
+    getrusage(RUSAGE_THREAD, &before);
+    const auto t0 = std::chrono::steady_clock::now();
+    est.update(frames[i++ % frames.size()]);
+    const auto t1 = std::chrono::steady_clock::now();
+    getrusage(RUSAGE_THREAD, &after);
+    benchmark::DoNotOptimize(est.mean().data());
+    if (after.ru_nivcsw != before.ru_nivcsw)
+      ++during;
+    else if (before.ru_nivcsw != last)
+      ++after_switch;
+    else if (us.size() < us.capacity())
+      us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+  }
+  set_percentiles(state, us);
+  const auto n = static_cast<double>(state.iterations());
+  state.counters["preempted_share"] = static_cast<double>(during) / n;
+  state.counters["after_preemption_share"] = static_cast<double>(after_switch) / n;
+}
+BENCHMARK(BM_EstimatorUpdateUnpreempted)->Args({2000, 1})->Args({2000, 2})->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
