@@ -13,7 +13,9 @@
 // predictive variances (Eq. 4). It is O(M^2) per evaluated GP (a triangular solve) against O(M d + M D)
 // for the mean, so it is off by default on the real-time path. Where the AVX2 solve is used (portable
 // x86-64 build, detail/lower_solve.hpp) the Estimator keeps a cache-line-packed copy of each GP's L for
-// it (M²/2 doubles per GP more memory, the same results).
+// it (M²/2 doubles per GP more memory, the same results). The GP means and the SVM's decision values run
+// on packed copies of the models' inputs and coefficients that their scratch and workspace hold
+// (detail/kernel_expansion.hpp; about (d + D + 1)·M doubles per GP).
 //
 // One Estimator per stream: it owns the window state. Construction validates everything and allocates
 // all buffers; update() is noexcept and allocation-free. reset() restarts the window (e.g. where the

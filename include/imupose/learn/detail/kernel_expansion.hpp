@@ -219,22 +219,39 @@ class PackedKernelExpansion {
     const double* c = coefficients_.data() + j * n4_ + start;
     // Unrolled, so that the G accumulators live in registers (GCC keeps a rolled array in memory).
     __m256d acc[G];
-#pragma GCC unroll 8
+#pragma GCC unroll 12
     for (int g = 0; g < G; ++g) acc[g] = _mm256_setzero_pd();
     for (Eigen::Index i = 0; i < len; i += kLanes) {
       const __m256d kv = _mm256_load_pd(k + i);
-#pragma GCC unroll 8
+#pragma GCC unroll 12
       for (int g = 0; g < G; ++g) acc[g] = _mm256_fmadd_pd(_mm256_load_pd(c + g * n4_ + i), kv, acc[g]);
     }
-#pragma GCC unroll 8
+#pragma GCC unroll 12
     for (int g = 0; g < G; ++g) out[j + g] += horizontal_sum(acc[g]);
   }
 
   __attribute__((target("avx2,fma"))) void chunk_dot_avx2(const double* k, Eigen::Index start,
                                                           Eigen::Index len, double* out) const noexcept {
+    // Groups of 8 outputs, then the last 1-12 in one group, so that no group is so small that its
+    // accumulators' dependency chains, not the FMA throughput, set the pace.
     Eigen::Index j = 0;
-    for (; j + 8 <= outputs_; j += 8) dot_group_avx2<8>(k, start, len, j, out);
-    switch (outputs_ - j) {  // the last 1-7 outputs in one group: independent accumulators
+    for (; outputs_ - j > 12; j += 8) dot_group_avx2<8>(k, start, len, j, out);
+    switch (outputs_ - j) {
+      case 12:
+        dot_group_avx2<12>(k, start, len, j, out);
+        break;
+      case 11:
+        dot_group_avx2<11>(k, start, len, j, out);
+        break;
+      case 10:
+        dot_group_avx2<10>(k, start, len, j, out);
+        break;
+      case 9:
+        dot_group_avx2<9>(k, start, len, j, out);
+        break;
+      case 8:
+        dot_group_avx2<8>(k, start, len, j, out);
+        break;
       case 7:
         dot_group_avx2<7>(k, start, len, j, out);
         break;
