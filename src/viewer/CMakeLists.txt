@@ -8,8 +8,9 @@ imupose_embed_files("${viewer_assets_cpp}" NAMESPACE imupose::viewer FUNCTION we
                     BASE_DIR "${CMAKE_CURRENT_SOURCE_DIR}/web" HEADER viewer/web_assets.hpp
                     FILES ${viewer_web_files})
 imupose_add_support_library(viewer
-  SOURCES access_policy.cpp cli.cpp figure_model.cpp http_server.cpp lcm_follower.cpp log_player.cpp
-          message_router.cpp site_state.cpp skeleton_figure.cpp snapshot_json.cpp view_model.cpp "${viewer_assets_cpp}"
+  SOURCES access_policy.cpp cli.cpp figure_model.cpp http_server.cpp lcm_datagrams.cpp lcm_follower.cpp
+          log_player.cpp message_router.cpp site_state.cpp skeleton_figure.cpp snapshot_json.cpp udpm_receiver.cpp
+          view_model.cpp "${viewer_assets_cpp}"
   PUBLIC imupose::lcmtypes
   PRIVATE imupose::server CppHttplib::CppHttplib nlohmann_json::nlohmann_json CLI11::CLI11)
 # poseview --version

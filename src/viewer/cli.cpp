@@ -70,9 +70,9 @@ int poseview_main(int argc, char** argv, const FigureFactory& figures) {
   app.add_option("--max-streams", max_streams, "concurrent page streams, 1..64")
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
-  app.add_option(
-         "--stalled-ms", stalled_ms,
-         "no pose for this long = the stream stopped (a site degraded then is shown missing), 50..60000")
+  app.add_option("--stalled-ms", stalled_ms,
+                 "no pose for this long = the stream stopped (with no status either, every site is shown "
+                 "missing), 50..60000")
       ->capture_default_str()
       ->check(CLI::Range(50.0, 60000.0));
   app.add_option("--pose-channel", ch.pose, "imupose.pose_t channel")->capture_default_str();
@@ -132,7 +132,7 @@ int poseview_main(int argc, char** argv, const FigureFactory& figures) {
       o.start_paused = paused;
       source = std::make_unique<LogPlayer>(log_path, model, router, o);
     } else {
-      source = std::make_unique<LcmFollower>(lcm_url, router);
+      source = std::make_unique<LcmFollower>(lcm_url, router, model.changes());
     }
     ViewerHttpServer server(http, model, *source);
     const int port = server.bind();

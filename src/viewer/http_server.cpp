@@ -6,6 +6,7 @@
 #include <chrono>
 
 #include "imupose/core/error.hpp"
+#include "viewer/event_pacer.hpp"
 #include "viewer/snapshot_json.hpp"
 #include "viewer/web_assets.hpp"
 
@@ -87,33 +88,40 @@ void ViewerHttpServer::install_routes() {
       streams_.fetch_sub(1);
       return refuse(res, 503, "poseview: too many open streams");
     }
-    const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+    const auto period = std::chrono::duration_cast<EventPacer::Clock::duration>(
         std::chrono::duration<double>(1.0 / options_.max_rate_hz));
     struct StreamState {
-      std::uint64_t sent_version = ~std::uint64_t{0};
-      std::chrono::steady_clock::time_point next_allowed{};
+      explicit StreamState(EventPacer::Clock::duration p) : pacer(p) {}
+      EventPacer pacer;
+      bool sent_any = false;
+      std::uint64_t sent_version = 0;
+      std::string event;  ///< reused: one buffer per stream, one write per event
     };
-    auto state = std::make_shared<StreamState>();
+    auto state = std::make_shared<StreamState>(period);
     res.set_header("X-Accel-Buffering", "no");
     res.set_chunked_content_provider(
         "text/event-stream",
-        [this, state, period](std::size_t, httplib::DataSink& sink) {
+        [this, state](std::size_t, httplib::DataSink& sink) {
           ChangeSignal& changes = model_.changes();
-          // Coalesce: whatever arrived since the last event goes out in the next one, no sooner
-          // than the display period allows.
-          if (!changes.sleep_until(state->next_allowed)) {
+          // Wait for a change first, then for the display period: whatever arrived meanwhile goes out
+          // in one event (coalesced: the newest wins), and a stream fed in batches wakes once per event.
+          if (state->sent_any) changes.wait_newer(state->sent_version, kHeartbeat);
+          const auto earliest = state->pacer.earliest();
+          if (EventPacer::Clock::now() < earliest && !changes.sleep_until(earliest)) {
             sink.done();
             return true;
           }
-          if (state->sent_version != ~std::uint64_t{0}) changes.wait_newer(state->sent_version, kHeartbeat);
           if (changes.is_shut_down()) {
             sink.done();
             return true;
           }
           state->sent_version = changes.version();
-          state->next_allowed = std::chrono::steady_clock::now() + period;
-          const std::string event = "data: " + snapshot_now() + "\n\n";
-          return sink.write(event.data(), event.size());
+          state->sent_any = true;
+          state->pacer.sent(EventPacer::Clock::now());
+          state->event.assign("data: ");
+          state->event += snapshot_now();
+          state->event += "\n\n";
+          return sink.write(state->event.data(), state->event.size());
         },
         [this](bool) { streams_.fetch_sub(1); });
   });

@@ -12,12 +12,18 @@ std::int64_t wall_clock_us() {
       .count();
 }
 
-LcmFollower::LcmFollower(const std::string& url, MessageRouter& router)
-    : url_(url), router_(router), lcm_(std::make_unique<lcm::LCM>(url)) {
-  if (!lcm_->good()) throw DeviceError("poseview: cannot create an LCM instance for '" + url + "'");
-  const ViewerChannels& c = router_.channels();
-  for (const std::string* ch : {&c.pose, &c.sensors, &c.status, &c.skeleton}) {
-    if (!ch->empty()) lcm_->subscribe(*ch, &LcmFollower::on_message, this);
+LcmFollower::LcmFollower(const std::string& url, MessageRouter& router, ChangeSignal& changes,
+                         std::chrono::microseconds batch_period)
+    : url_(url), router_(router), changes_(changes), batch_period_(batch_period) {
+  if (const std::optional<UdpmAddress> group = parse_udpm_url(url)) {
+    udpm_ = std::make_unique<UdpmReceiver>(*group);
+  } else {
+    lcm_ = std::make_unique<lcm::LCM>(url);
+    if (!lcm_->good()) throw DeviceError("poseview: cannot create an LCM instance for '" + url + "'");
+    const ViewerChannels& c = router_.channels();
+    for (const std::string* ch : {&c.pose, &c.sensors, &c.status, &c.skeleton}) {
+      if (!ch->empty()) lcm_->subscribe(*ch, &LcmFollower::on_message, this);
+    }
   }
   thread_ = std::thread([this] { run(); });
 }
@@ -28,8 +34,30 @@ LcmFollower::~LcmFollower() {
 }
 
 void LcmFollower::run() {
-  // The timeout only bounds how long a stop waits.
-  while (!stop_) lcm_->handleTimeout(100);
+  while (!stop_) {
+    bool took = false;
+    {
+      const ChangeSignal::Batch batch(changes_);
+      took = take_batch();
+    }
+    if (took) std::this_thread::sleep_for(batch_period_);  // let the next batch gather
+  }
+}
+
+bool LcmFollower::take_batch() {
+  // The 100 ms only bound how long a stop waits.
+  if (udpm_) {
+    if (!udpm_->wait(100)) return false;
+    udpm_->drain([this](const std::string& channel, const std::uint8_t* data, std::size_t size,
+                        std::int64_t received_us) {
+      router_.route(channel, data, static_cast<int>(size), received_us);
+    });
+    return true;
+  }
+  const int handled = lcm_->handleTimeout(100);
+  while (handled > 0 && !stop_ && lcm_->handleTimeout(0) > 0) {
+  }
+  return handled != 0;  // an LCM error too: it must not spin
 }
 
 void LcmFollower::on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {

@@ -8,19 +8,25 @@ interpolated linearly), replayed through the demo model with frames on the maste
 master sample. Multicast stays in a private network namespace (the script re-executes itself through
 scripts/netns-run).
 
-Usage: tests/bench/bench_poseview.py [--build DIR] [--duration S] [--streams N]
+Usage: tests/bench/bench_poseview.py [--build DIR] [--duration S] [--streams N] [--baseline DIR] [--rounds R]
   --build DIR     build tree with poseserver, poseview, posesub (default: build)
   --duration S    seconds per phase (default 60)
   --streams N     page streams (Server-Sent Events readers) attached to poseview (default 1)
-Phases: without poseview; poseview with the streams; poseview without streams; without poseview again
-(the spread of the two outer phases is the machine's drift). Prints per phase: poses received,
-latency_us p50/p99, CPU of poseserver and poseview (% of one core), events/s per stream.
+  --baseline DIR  also run the poseview of this other build tree (e.g. of main), at the same time as
+                  --build's against the same poseserver (port 8081, its own streams): both are
+                  compared in the same seconds of a shared machine
+  --rounds R      how often the two viewer phases are repeated (default 1; medians matter on a shared VM)
+Phases: without poseview; per round: poseview with the streams, poseview without streams; without
+poseview again (the spread of the two outer phases is the machine's drift). Prints per phase: poses
+received, latency_us p50/p99, CPU of poseserver; per viewer its CPU (% of one core) and events/s per
+stream; at the end each viewer's median CPU and the load average.
 """
 import argparse
 import http.client
 import math
 import os
 import pathlib
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -120,21 +126,28 @@ def percentile(v, q):
     return s[min(len(s) - 1, int(q * len(s)))] if s else float("nan")
 
 
-def phase(name, duration, poses, server, viewer=None, streams=()):
+def phase(name, duration, poses, server, viewers=()):
+    """Measures one phase. `viewers`: (label, process, streams) running meanwhile; returns each one's CPU
+    (% of one core) by label."""
     poses.take()
     c0 = cpu_seconds(server.pid)
-    v0 = cpu_seconds(viewer.pid) if viewer else 0.0
-    e0 = [s.events for s in streams]
+    v0 = [cpu_seconds(v.pid) for _, v, _ in viewers]
+    e0 = [[s.events for s in streams] for _, _, streams in viewers]
     t0 = time.monotonic()
     time.sleep(duration)
     dt = time.monotonic() - t0
     lat = poses.take()
-    line = (f"{name:<22} poses {len(lat):6d} ({len(lat) / dt:5.1f}/s)  latency_us p50 {percentile(lat, 0.5):5} "
-            f"p99 {percentile(lat, 0.99):5}  poseserver CPU {100 * (cpu_seconds(server.pid) - c0) / dt:5.2f} %")
-    if viewer:
-        line += f"  poseview CPU {100 * (cpu_seconds(viewer.pid) - v0) / dt:5.2f} %"
-        line += "  events/s per stream " + " ".join(f"{(s.events - e) / dt:.1f}" for s, e in zip(streams, e0))
-    print(line, flush=True)
+    print(f"{name:<24} poses {len(lat):6d} ({len(lat) / dt:5.1f}/s)  latency_us p50 {percentile(lat, 0.5):5} "
+          f"p99 {percentile(lat, 0.99):5}  poseserver CPU {100 * (cpu_seconds(server.pid) - c0) / dt:5.2f} %",
+          flush=True)
+    cpu = {}
+    for (label, viewer, streams), c, e in zip(viewers, v0, e0):
+        cpu[label] = 100 * (cpu_seconds(viewer.pid) - c) / dt
+        line = f"  {label:<22} poseview CPU {cpu[label]:5.2f} %"
+        if streams:
+            line += "  events/s per stream " + " ".join(f"{(s.events - n) / dt:.1f}" for s, n in zip(streams, e))
+        print(line, flush=True)
+    return cpu
 
 
 def main():
@@ -142,9 +155,13 @@ def main():
     ap.add_argument("--build", default=str(root / "build"))
     ap.add_argument("--duration", type=float, default=60)
     ap.add_argument("--streams", type=int, default=1)
+    ap.add_argument("--baseline", default=None)
+    ap.add_argument("--rounds", type=int, default=1)
     a = ap.parse_args()
-    if a.duration <= 0 or a.streams < 1:
-        ap.error("--duration must be > 0 and --streams >= 1")
+    if a.duration <= 0 or a.streams < 1 or a.rounds < 1:
+        ap.error("--duration must be > 0, --streams >= 1 and --rounds >= 1")
+    if a.baseline and not (pathlib.Path(a.baseline) / "apps/poseview/poseview").exists():
+        ap.error(f"--baseline {a.baseline}: no apps/poseview/poseview in that build tree")
     if os.environ.get("IMUPOSE_BENCH_IN_NETNS") != "1":
         env = dict(os.environ, IMUPOSE_BENCH_IN_NETNS="1")
         os.execvpe(str(root / "scripts/netns-run"), [str(root / "scripts/netns-run"), sys.executable, __file__] +
@@ -159,26 +176,45 @@ def main():
     server = subprocess.Popen([str(build / "apps/poseserver/poseserver"), "--config", str(work / "server.yaml")],
                               stderr=open(work / "server.log", "w"))
     poses = Poses(build)
-    viewer, streams = None, []
+    trees = [("this build", build)] + ([("baseline", pathlib.Path(a.baseline))] if a.baseline else [])
+    cpu = {label: ([], []) for label, _ in trees}
+    viewers = []
     try:
         time.sleep(3)  # warm-up: model loaded, poses flowing
         print(f"bench_poseview: 4 sites x 100 Hz (demo recording resampled), {a.duration:g} s per phase")
         phase("without poseview", a.duration, poses, server)
-        viewer = subprocess.Popen([str(build / "apps/poseview/poseview"), "--listen", "127.0.0.1:8080"],
-                                  stderr=open(work / "view.log", "w"))
+        # All viewers follow the same poseserver at the same time, each on its own port: compared in
+        # the same seconds of this shared machine.
+        for k, (label, tree) in enumerate(trees):
+            viewers.append((label, subprocess.Popen(
+                [str(tree / "apps/poseview/poseview"), "--listen", f"127.0.0.1:{8080 + k}"],
+                stderr=open(work / f"view-{k}.log", "w")), 8080 + k))
         time.sleep(1.5)
-        streams = [Stream(8080) for _ in range(a.streams)]
-        time.sleep(1.5)
-        phase(f"poseview + {a.streams} stream(s)", a.duration, poses, server, viewer, streams)
-        for s in streams:
-            s.stop_flag = True
-        phase("poseview, no stream", a.duration, poses, server, viewer)
-        viewer.terminate()
-        viewer.wait()
+        for r in range(a.rounds):
+            streams = {label: [Stream(port) for _ in range(a.streams)] for label, _, port in viewers}
+            time.sleep(1.5)
+            got = phase(f"poseview + {a.streams} stream(s)", a.duration, poses, server,
+                        [(label, v, streams[label]) for label, v, _ in viewers])
+            for s in (s for ss in streams.values() for s in ss):
+                s.stop_flag = True
+            time.sleep(0.5)
+            idle = phase("poseview, no stream", a.duration, poses, server, [(label, v, []) for label, v, _ in viewers])
+            for label in cpu:
+                cpu[label][0].append(got[label])
+                cpu[label][1].append(idle[label])
+        for _, v, _ in viewers:
+            v.terminate()
+            v.wait()
+        viewers = []
         phase("without poseview again", a.duration, poses, server)  # the machine's drift over the run
+        load = os.getloadavg()
+        for label, (with_streams, without) in cpu.items():
+            print(f"{label:<11} poseview CPU median over {a.rounds} round(s): {statistics.median(with_streams):.2f} % "
+                  f"with {a.streams} stream(s), {statistics.median(without):.2f} % without", flush=True)
+        print(f"load average at the end: {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
     finally:
-        for p in (viewer, server):
-            if p and p.poll() is None:
+        for p in [v for _, v, _ in viewers] + [server]:
+            if p.poll() is None:
                 p.terminate()
                 p.wait()
         poses.stop()

@@ -46,3 +46,11 @@ add_test(NAME e2e_poseview
          COMMAND "${PROJECT_SOURCE_DIR}/scripts/netns-run" "${Python3_EXECUTABLE}"
                  "${CMAKE_CURRENT_SOURCE_DIR}/test_e2e_poseview.py" "${PROJECT_BINARY_DIR}" "${PROJECT_SOURCE_DIR}")
 set_tests_properties(e2e_poseview PROPERTIES LABELS "e2e" TIMEOUT 300)
+
+# poseview's own multicast receiver against LCM's publisher (short and fragmented messages).
+add_executable(test_e2e_udpm test_e2e_udpm.cpp)
+target_link_libraries(test_e2e_udpm PRIVATE imupose::viewer GTest::gtest GTest::gtest_main)
+imupose_test_target(test_e2e_udpm)
+add_test(NAME e2e_udpm COMMAND "${PROJECT_SOURCE_DIR}/scripts/netns-run" ${CMAKE_CROSSCOMPILING_EMULATOR}
+                                "$<TARGET_FILE:test_e2e_udpm>")
+set_tests_properties(e2e_udpm PROPERTIES LABELS "e2e" TIMEOUT 60)

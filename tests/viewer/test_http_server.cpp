@@ -5,11 +5,14 @@
 #include <nlohmann/json.hpp>
 
 #include <atomic>
+#include <functional>
+#include <mutex>
 #include <thread>
 
 #include "support/chain_figure.hpp"
 #include "support/e2e_util.hpp"
 #include "support/viewer_messages.hpp"
+#include "viewer/event_pacer.hpp"
 #include "viewer/http_server.hpp"
 #include "viewer/message_router.hpp"
 
@@ -72,6 +75,22 @@ class Served {
 
 int status_of(const httplib::Result& r) {
   return r ? r->status : -1;
+}
+
+/// Reads /api/events and hands each event's snapshot to `on_event` until it returns false.
+void read_events(const Served& s, const std::function<bool(const nlohmann::json&)>& on_event) {
+  auto c = s.client();
+  std::string buffer;
+  bool more = true;
+  c.Get("/api/events", [&](const char* data, std::size_t n) {
+    buffer.append(data, n);
+    for (std::size_t end; more && (end = buffer.find("\n\n")) != std::string::npos;) {
+      const std::string event = buffer.substr(0, end);
+      buffer.erase(0, end + 2);
+      if (event.rfind("data: ", 0) == 0) more = on_event(nlohmann::json::parse(event.substr(6)));
+    }
+    return more;
+  });
 }
 
 TEST(ViewerHttp, ServesThePageAndOnlyItsAssets) {
@@ -150,18 +169,10 @@ TEST(ViewerHttp, EventStreamCoalescesToTheNewestPose) {
   std::atomic<std::int64_t> last_seq{-2};
   std::atomic<bool> got_last{false};
   std::thread reader([&] {
-    auto c = s.client();
-    std::string buffer;
-    c.Get("/api/events", [&](const char* data, std::size_t n) {
-      buffer.append(data, n);
-      for (std::size_t end; (end = buffer.find("\n\n")) != std::string::npos;) {
-        const std::string event = buffer.substr(0, end);
-        buffer.erase(0, end + 2);
-        if (event.rfind("data: ", 0) != 0) continue;
-        ++events;
-        last_seq = nlohmann::json::parse(event.substr(6))["seq"].get<std::int64_t>();
-        if (last_seq == 299) got_last = true;
-      }
+    read_events(s, [&](const nlohmann::json& j) {
+      ++events;
+      last_seq = j["seq"].get<std::int64_t>();
+      if (last_seq == 299) got_last = true;
       return !got_last;
     });
   });
@@ -175,6 +186,59 @@ TEST(ViewerHttp, EventStreamCoalescesToTheNewestPose) {
   ASSERT_TRUE(arrived);
   EXPECT_EQ(last_seq, 299);
   EXPECT_LT(events, 300);  // one event per display period, not one per pose
+}
+
+// What a batch of the live source hands over (ChangeSignal::Batch) makes exactly one event, which shows
+// the batch's newest pose: N messages within one display period, one event.
+TEST(ViewerHttp, OneBatchOfPosesIsOneEvent) {
+  Served s;
+  s.send("IMUPOSE_SKELETON", skeleton_message(2));
+  s.send("IMUPOSE_POSE", pose_message(0, {0.0, 0.0}));
+  std::mutex mutex;
+  std::vector<std::int64_t> seqs;
+  std::atomic<bool> got_last{false};
+  std::thread reader([&] {
+    read_events(s, [&](const nlohmann::json& j) {
+      const auto seq = j["seq"].get<std::int64_t>();
+      std::lock_guard<std::mutex> lock(mutex);
+      seqs.push_back(seq);
+      if (seq == 50) got_last = true;
+      return !got_last;
+    });
+  });
+  ASSERT_TRUE(wait_for(
+      [&] {
+        std::lock_guard<std::mutex> lock(mutex);
+        return !seqs.empty();
+      },
+      20));
+  {
+    const ChangeSignal::Batch batch(s.model.changes());
+    for (int k = 1; k <= 50; ++k) s.send("IMUPOSE_POSE", pose_message(k, {0.0, 0.0}));
+  }
+  const bool arrived = wait_for([&] { return got_last.load(); }, 20);
+  reader.join();
+  ASSERT_TRUE(arrived);
+  std::lock_guard<std::mutex> lock(mutex);
+  // before the batch only pose 0 (heartbeats may repeat it), then one event for the whole batch
+  ASSERT_GE(seqs.size(), 2u);
+  EXPECT_EQ(seqs.back(), 50);
+  for (std::size_t k = 0; k + 1 < seqs.size(); ++k) EXPECT_EQ(seqs[k], 0) << "event " << k;
+}
+
+TEST(EventPacer, OnePeriodApartOnAverageWithAQuarterPeriodOfSlack) {
+  using namespace std::chrono_literals;
+  EventPacer p(16ms);
+  const EventPacer::Clock::time_point t0{std::chrono::hours(1)};
+  EXPECT_LE(p.earliest(), t0);  // the first event at once
+  p.sent(t0);
+  EXPECT_EQ(p.earliest(), t0 + 12ms);
+  p.sent(t0 + 13ms);  // early, within the slack: the grid keeps its phase
+  EXPECT_EQ(p.earliest(), t0 + 28ms);
+  p.sent(t0 + 28ms);
+  EXPECT_EQ(p.earliest(), t0 + 44ms);
+  p.sent(t0 + 500ms);  // after an idle gap the grid restarts: no saved-up burst
+  EXPECT_EQ(p.earliest(), t0 + 512ms);
 }
 
 TEST(ViewerHttp, StreamsAreLimited) {
