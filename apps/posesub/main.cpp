@@ -5,7 +5,7 @@
 //   pose,<seq>,<utime>,<status>,<degraded_sites>,<frame_class>,<window_class>,<latency_us>,<variance0>,<n>,<angle_0..n-1>
 //   frame,<seq>,<utime>,<degraded_sites>,<n_sites>,<yaw,pitch,roll per site>,<age_us per site>
 //   status,<utime>,<frames_published>,<frames_degraded>,<calibrating>,<n>,<name,state,packets,corrupt,skipped,read_errors,reconnects
-//   per sensor>
+//   per sensor>,<m>,<site,site_state per body site>   (site_state: 0 ok, 1 degraded, 2 missing)
 //   gap,<last seq>,<seq>,<missed>   poses whose seq numbers never arrived (dropped on the network or
 //                                   never published), before the pose line that reveals them
 // At exit a summary on stderr counts the poses received and the gaps.
@@ -132,6 +132,11 @@ struct Printer {
                     static_cast<long long>(s->packets[k]), static_cast<long long>(s->corrupt_packets[k]),
                     static_cast<long long>(s->skipped_bytes[k]), static_cast<long long>(s->read_errors[k]),
                     static_cast<long long>(s->reconnects[k]));
+      }
+      std::printf(",%d", s->num_sites);
+      for (int i = 0; i < s->num_sites; ++i) {
+        const auto k = static_cast<std::size_t>(i);
+        std::printf(",%s,%d", s->body_sites[k].c_str(), s->site_state[k]);
       }
       std::printf("\n");
       std::fflush(stdout);

@@ -2,8 +2,8 @@
 imupose_add_support_library(server
   SOURCES body_message.cpp builtin_source_factories.cpp calibration.cpp cli.cpp config.cpp cpu_latency.cpp
           frame_assembler.cpp lcm_link.cpp lcm_reach.cpp lcm_url.cpp loop_wakeup.cpp model_loader.cpp
-          realtime.cpp realtime_config.cpp runtime.cpp server.cpp session_log.cpp source_slot.cpp
-          status_report.cpp
+          realtime.cpp realtime_config.cpp runtime.cpp server.cpp session_log.cpp site_states.cpp
+          source_slot.cpp status_report.cpp
   PUBLIC imupose::sensors imupose::lcmtypes spdlog::spdlog
   PRIVATE imupose::io CLI11::CLI11)
 # poseserver --version

@@ -80,6 +80,11 @@ std::int64_t FrameAssembler::sample_utime(int site) const noexcept {
   return utime_[static_cast<std::size_t>(site)];
 }
 
+std::int64_t FrameAssembler::arrival_us(int site) const noexcept {
+  if (site < 0 || site >= settings_.sites) return 0;
+  return arrival_[static_cast<std::size_t>(site)];
+}
+
 RateTimer::RateTimer(double rate_hz, std::int64_t t0) noexcept
     : period_us_(std::max<std::int64_t>(1, std::llround(1e6 / rate_hz))), next_(t0 + period_us_) {}
 

@@ -136,6 +136,9 @@ class Server::Loop {
     if (now >= next_status_) {
       publish_status(r, now);
       next_status_ = now + StatusReport::kPeriodUs;
+    } else if (status_.sites_changed(r, now)) {
+      r.lcm->publish_status(status_.compose(r, stats_, now, start_time_));
+      next_status_ = now + StatusReport::kPeriodUs;
     }
     if (lcm_ready) r.lcm->handle_pending();
     if (requests_ready) handle_requests();

@@ -1,6 +1,7 @@
 #include "viewer/view_model.hpp"
 
 #include <algorithm>
+#include <utility>
 
 namespace imupose::viewer {
 
@@ -25,10 +26,10 @@ void ViewModel::on_skeleton(const imupose::skeleton_t& msg) {
   changes_.bump();
 }
 
-void ViewModel::on_pose(const imupose::pose_t& msg, std::int64_t received_us) {
+void ViewModel::on_pose(imupose::pose_t msg, std::int64_t received_us) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    pose_ = msg;
+    pose_ = std::move(msg);
     pose_received_us_ = received_us;
     if (recent_pose_times_.size() < kRateRing) {
       recent_pose_times_.push_back(received_us);
@@ -40,19 +41,20 @@ void ViewModel::on_pose(const imupose::pose_t& msg, std::int64_t received_us) {
   changes_.bump();
 }
 
-void ViewModel::on_sensor_frame(const imupose::sensor_frame_t& msg, std::int64_t received_us) {
+void ViewModel::on_sensor_frame(imupose::sensor_frame_t msg, std::int64_t received_us) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    frame_ = msg;
+    frame_ = std::move(msg);
     frame_received_us_ = received_us;
   }
   // No bump: poseserver publishes a frame right before the pose made from it, whose bump shows both.
 }
 
-void ViewModel::on_status(const imupose::status_t& msg, std::int64_t /*received_us*/) {
+void ViewModel::on_status(imupose::status_t msg, std::int64_t received_us) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    status_ = msg;
+    status_ = std::move(msg);
+    status_received_us_ = received_us;
   }
   changes_.bump();
 }
@@ -64,6 +66,7 @@ void ViewModel::clear_stream() {
     frame_.reset();
     status_.reset();
     pose_received_us_ = 0;
+    status_received_us_ = 0;
     recent_pose_times_.clear();
     recent_next_ = 0;
   }
@@ -123,14 +126,13 @@ Snapshot ViewModel::snapshot(std::int64_t now_us) const {
     }
   }
   if (status_) {
-    e.sensor_down.assign(s.site_names.size(), false);
-    for (std::size_t i = 0; i < status_->sensor_state.size() && i < status_->site_names.size(); ++i) {
-      if (status_->sensor_state[i] == 1) continue;  // 1: open
-      for (const std::string& site : split_sites(status_->site_names[i])) {
-        const auto it = std::find(s.site_names.begin(), s.site_names.end(), site);
-        if (it != s.site_names.end())
-          e.sensor_down[static_cast<std::size_t>(it - s.site_names.begin())] = true;
-      }
+    e.status_received_us = status_received_us_;
+    e.status_state.assign(s.site_names.size(), -1);
+    const auto& named = status_->body_sites;
+    for (std::size_t k = 0; k < s.site_names.size(); ++k) {
+      const auto it = std::find(named.begin(), named.end(), s.site_names[k]);
+      const auto i = static_cast<std::size_t>(it - named.begin());
+      if (it != named.end() && i < status_->site_state.size()) e.status_state[k] = status_->site_state[i];
     }
   }
   s.site_states = site_states(e, now_us, stalled_after_us_);

@@ -379,8 +379,9 @@ TEST_F(E2e, GarbageBytesAreCountedAndPosesContinue) {
     const auto p = out.rfind("\nstatus,");
     if (p == std::string::npos) return false;
     const auto c = split(out.substr(p + 1, out.find('\n', p + 1) - p - 1));
-    // status,utime,published,degraded,calibrating,n, then 7 fields per sensor
-    return c.size() == 6 + 4 * 7 && std::stoll(c[6 + 7 + 3]) >= 5 && std::stoll(c[6 + 7 + 4]) >= 200;
+    // status,utime,published,degraded,calibrating,n, then 7 fields per sensor, m, 2 per site
+    return c.size() == 6 + 4 * 7 + 1 + 2 * 4 && std::stoll(c[6 + 7 + 3]) >= 5 &&
+           std::stoll(c[6 + 7 + 4]) >= 200;
   })) << read_file(dir_ + "sub.out").substr(0, 2000);
   const std::string out = read_file(dir_ + "sub.out");
   const auto p = out.rfind("\nstatus,");
@@ -392,15 +393,24 @@ TEST_F(E2e, GarbageBytesAreCountedAndPosesContinue) {
 
 TEST_F(E2e, SensorThatStopsDegradesThenSuspendsThenRecovers) {
   write_config();
-  start();
+  start(true);
   ASSERT_TRUE(wait_more_poses(50)) << log();
   streamer_->pause(2, true);
   ASSERT_TRUE(wait_log("site_degraded site=left_shin")) << log();
   ASSERT_TRUE(wait_log("frames_suspended")) << log();
+  // The status names the stopped site missing (status_t.site_state), the others ok.
+  const std::string stopped = ",4,left_wrist,0,right_wrist,0,left_shin,2,right_shin,0\n";
+  const std::string all_ok = ",4,left_wrist,0,right_wrist,0,left_shin,0,right_shin,0\n";
+  ASSERT_TRUE(wait_for([&] { return read_file(dir_ + "sub.out").find(stopped) != std::string::npos; }))
+      << read_file(dir_ + "sub.out").substr(0, 3000);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // suspended for a while
   streamer_->pause(2, false);
   ASSERT_TRUE(wait_log("frames_resumed")) << log();
   ASSERT_TRUE(wait_log("site_recovered site=left_shin")) << log();
+  ASSERT_TRUE(wait_for([&] {
+    const std::string out = read_file(dir_ + "sub.out");
+    return out.find(all_ok, out.find(stopped)) != std::string::npos;
+  })) << "a status after the outage names every site ok again";
   ASSERT_TRUE(wait_more_poses(30));
   EXPECT_EQ(stop_daemon(), 0);
   std::vector<PoseLine> poses;

@@ -178,7 +178,14 @@ def main():
             s = snapshot(8080)
             return s if s and any(x["name"] == STOPPED_SITE and x["state"] == "missing" for x in s["sites"]) else None
         stopped = wait_for(stopped_site, 60)
-        check(stopped is not None and (not stopped["has_pose"] or stopped["pose_age_s"] > 0.5),
+        # poseserver's status says so (status_t.site_state) as the poses stop: the pose stream has stopped,
+        # and the site stays missing while it does
+        time.sleep(0.3)
+        a = snapshot(8080)
+        time.sleep(0.5)
+        b = snapshot(8080)
+        check(stopped is not None and a is not None and b is not None and a["seq"] == b["seq"] and
+              all(any(x["name"] == STOPPED_SITE and x["state"] == "missing" for x in s["sites"]) for s in (a, b)),
               f"the snapshot reports {STOPPED_SITE} missing once it stops, and the poses stopped")
         dom = page_dom("http://127.0.0.1:8080/",
                        lambda d: 'data-state="' in d and f'id="site-{STOPPED_SITE}" data-state="ok"' not in d)

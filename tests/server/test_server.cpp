@@ -418,4 +418,82 @@ TEST_F(ServerLcm, SkeletonAtStartAfterReloadAndOncePerSecond) {
   EXPECT_EQ(got_.skeletons.size(), 4u);
 }
 
+/// Sites a and b whose samples the test hands over one read at a time, on the test's clock.
+class HandFedSource final : public sensors::SensorSource {
+ public:
+  explicit HandFedSource(const sensors::Clock& clock) : clock_(clock) {}
+  [[nodiscard]] std::string name() const override { return "hand"; }
+  void open() override { state_ = sensors::SourceState::kOpen; }
+  void close() noexcept override { state_ = sensors::SourceState::kClosed; }
+  [[nodiscard]] sensors::SourceState state() const noexcept override { return state_; }
+  [[nodiscard]] int fd() const noexcept override { return -1; }
+  void read_available(std::vector<SiteSample>& out) noexcept override {
+    for (int site : next_) out.push_back(SiteSample{site, clock_.now_us(), Eigen::Vector3d(0, 0.1, 0.2)});
+    next_.clear();
+  }
+  [[nodiscard]] sensors::SourceCounters counters() const noexcept override { return {}; }
+  void feed(std::vector<int> sites) { next_ = std::move(sites); }
+  void lose() { state_ = sensors::SourceState::kLost; }
+
+ private:
+  const sensors::Clock& clock_;
+  sensors::SourceState state_ = sensors::SourceState::kClosed;
+  std::vector<int> next_;
+};
+
+// status_t.site_state: ok, degraded past timeouts.degraded_ms (15), missing past hold_ms (100), never
+// sampled or with its sensor lost; a change goes out at once, not with the next 1 Hz status.
+TEST_F(ServerLcm, StatusNamesEachSitesState) {
+  std::ofstream(dir_ + "server.yaml")
+      << "model: model.fake\nsites: [a, b]\nsensors:\n  - { type: hand, sites: [a, b] }\n"
+      << "output: { trigger: master, master_site: a }\ntimeouts: { degraded_ms: 15, hold_ms: 100 }\n";
+  ServerOptions o = options();
+  HandFedSource* source = nullptr;
+  o.source_factories["hand"] = [&](const sensors::SourceSpec&, const sensors::Clock& clock) {
+    auto made = std::make_unique<HandFedSource>(clock);
+    source = made.get();
+    return made;
+  };
+  Server s(dir_ + "server.yaml", o);
+  s.open_sources();
+  ASSERT_NE(source, nullptr);
+  const auto states = [&] {
+    const imupose::status_t& st = got_.status.back();
+    EXPECT_EQ(st.num_sites, 2);
+    EXPECT_EQ(st.body_sites, (std::vector<std::string>{"a", "b"}));
+    return std::vector<int>(st.site_state.begin(), st.site_state.end());
+  };
+  // One loop round `dt_us` after the previous one, in which the source hands over samples of `sites`.
+  const auto round = [&](std::int64_t dt_us, std::vector<int> sites) {
+    clock_.advance(dt_us);
+    source->feed(std::move(sites));
+    pump(s, 1);
+  };
+  round(0, {0});  // a only: b never sampled
+  ASSERT_EQ(got_.status.size(), 1u);
+  EXPECT_EQ(states(), (std::vector<int>{0, 2}));
+  round(10'000, {0, 1});
+  ASSERT_EQ(got_.status.size(), 1u);  // within 100 ms of the last status: the change waits
+  round(100'000, {0});
+  ASSERT_EQ(got_.status.size(), 2u);              // now it goes out, with b's sample 100 ms old:
+  EXPECT_EQ(states(), (std::vector<int>{0, 1}));  // past degraded_ms, not past hold_ms
+  round(100'000, {0, 1});
+  ASSERT_EQ(got_.status.size(), 3u);
+  EXPECT_EQ(states(), (std::vector<int>{0, 0}));
+  pump(s, 3);
+  EXPECT_EQ(got_.status.size(), 3u);  // no change, no status
+  round(120'000, {});                 // nothing comes: both older than hold_ms (on the host clock: no frame)
+  ASSERT_EQ(got_.status.size(), 4u);
+  EXPECT_EQ(states(), (std::vector<int>{2, 2}));
+  round(100'000, {0, 1});
+  ASSERT_EQ(got_.status.size(), 5u);
+  EXPECT_EQ(states(), (std::vector<int>{0, 0}));
+  clock_.advance(100'000);
+  source->lose();  // the sensor is lost: its sites are missing even with fresh values held
+  pump(s, 1);
+  ASSERT_GE(got_.status.size(), 6u);
+  EXPECT_EQ(states(), (std::vector<int>{2, 2}));
+  EXPECT_EQ(got_.status.back().sensor_state[0], 2);
+}
+
 }  // namespace

@@ -1,5 +1,5 @@
-// Messages for the viewer's tests: a skeleton_t, pose_t and sensor_frame_t of a small made-up body
-// with four sites, and an lcm-logger file writer.
+// Messages for the viewer's tests: a skeleton_t, pose_t, sensor_frame_t and status_t of a small
+// made-up body with four sites, and an lcm-logger file writer.
 #pragma once
 
 #include <lcm/lcm-cpp.hpp>
@@ -66,6 +66,25 @@ inline imupose::sensor_frame_t sensor_frame_message(std::int64_t seq, std::int64
   f.age_us.assign(kSites.size(), 0);
   f.degraded_sites = 0;
   return f;
+}
+
+/// A status_t of one open sensor that serves all of kSites, with these per-site states (SITE_*).
+inline imupose::status_t status_message(const std::vector<std::int8_t>& site_state) {
+  imupose::status_t st{};
+  st.utime = 1;
+  st.num_sensors = 1;
+  st.sensor_names = {"rvc:/dev/ttyUSB0"};
+  std::string sites;
+  for (const std::string& site : kSites) sites += (sites.empty() ? "" : ",") + site;
+  st.site_names = {sites};
+  st.sensor_state = {1};
+  st.bytes = st.packets = st.corrupt_packets = st.skipped_bytes = st.read_errors = st.reconnects = {0};
+  st.packet_rate_hz = {100};
+  st.lost_packets = {0};
+  st.num_sites = static_cast<std::int32_t>(kSites.size());
+  st.body_sites = kSites;
+  st.site_state = site_state;
+  return st;
 }
 
 template <typename Msg>

@@ -6,6 +6,10 @@ namespace {
 
 using namespace imupose::viewer;
 
+constexpr SiteState kOk = SiteState::kOk;
+constexpr SiteState kDegraded = SiteState::kDegraded;
+constexpr SiteState kMissing = SiteState::kMissing;
+
 SiteEvidence four_sites() {
   SiteEvidence e;
   e.num_sites = 4;
@@ -17,39 +21,59 @@ SiteEvidence four_sites() {
 TEST(SiteStates, NothingReceivedIsMissing) {
   SiteEvidence e;
   e.num_sites = 2;
-  EXPECT_EQ(site_states(e, 5, 500'000), (std::vector<SiteState>{SiteState::kMissing, SiteState::kMissing}));
+  EXPECT_EQ(site_states(e, 5, 500'000), (std::vector<SiteState>{kMissing, kMissing}));
 }
 
 TEST(SiteStates, FlaggedSiteIsDegradedWhilePosesFlow) {
   SiteEvidence e = four_sites();
   e.pose_degraded_mask = 0b0100;
-  EXPECT_EQ(site_states(e, 1'100'000, 500'000),
-            (std::vector<SiteState>{SiteState::kOk, SiteState::kOk, SiteState::kDegraded, SiteState::kOk}));
+  EXPECT_EQ(site_states(e, 1'100'000, 500'000), (std::vector<SiteState>{kOk, kOk, kDegraded, kOk}));
 }
 
-TEST(SiteStates, FlaggedSiteIsMissingOnceThePosesStop) {
-  SiteEvidence e = four_sites();
-  e.pose_degraded_mask = 0b1000;
-  const auto s = site_states(e, 1'000'000 + 500'001, 500'000);
-  EXPECT_EQ(s, (std::vector<SiteState>{SiteState::kOk, SiteState::kOk, SiteState::kOk, SiteState::kMissing}));
-  // exactly at the limit the stream has not stalled yet
-  EXPECT_EQ(site_states(e, 1'500'000, 500'000)[3], SiteState::kDegraded);
-}
-
-TEST(SiteStates, NeverSampledOrSensorDownIsMissing) {
+TEST(SiteStates, NeverSampledIsMissing) {
   SiteEvidence e = four_sites();
   e.sample_utime[1] = 0;
-  e.sensor_down = {false, false, true, false};
-  EXPECT_EQ(
-      site_states(e, 1'000'000, 500'000),
-      (std::vector<SiteState>{SiteState::kOk, SiteState::kMissing, SiteState::kMissing, SiteState::kOk}));
+  EXPECT_EQ(site_states(e, 1'000'000, 500'000), (std::vector<SiteState>{kOk, kMissing, kOk, kOk}));
 }
 
-TEST(SplitSites, CommaSeparatedNames) {
-  EXPECT_EQ(split_sites("left_wrist,right_wrist"), (std::vector<std::string>{"left_wrist", "right_wrist"}));
-  EXPECT_EQ(split_sites("left_shin"), (std::vector<std::string>{"left_shin"}));
-  EXPECT_TRUE(split_sites("").empty());
-  EXPECT_EQ(split_sites("a,,b"), (std::vector<std::string>{"a", "b"}));
+TEST(SiteStates, ANewerStatusDecides) {
+  SiteEvidence e = four_sites();
+  e.pose_degraded_mask = 0b1000;
+  e.status_state = {0, 1, 0, 2};
+  e.status_received_us = 1'000'001;
+  EXPECT_EQ(site_states(e, 1'000'001, 500'000), (std::vector<SiteState>{kOk, kDegraded, kOk, kMissing}));
+}
+
+TEST(SiteStates, ANewerPoseDecidesButDoesNotReviveAMissingSiteItStillFlags) {
+  SiteEvidence e = four_sites();
+  e.status_state = {2, 1, 0, 2};
+  e.status_received_us = 999'999;
+  e.pose_degraded_mask = 0b1000;  // site 3 still flagged (held value), site 0 fresh again
+  EXPECT_EQ(site_states(e, 1'000'000, 500'000), (std::vector<SiteState>{kOk, kOk, kOk, kMissing}));
+}
+
+TEST(SiteStates, AStatusThatDoesNotNameASiteLeavesItToThePose) {
+  SiteEvidence e = four_sites();
+  e.pose_received_us = 1'000'000;
+  e.status_state = {-1, -1, -1, 2};
+  e.status_received_us = 1'200'000;
+  e.pose_degraded_mask = 0b0001;
+  EXPECT_EQ(site_states(e, 1'200'000, 500'000), (std::vector<SiteState>{kDegraded, kOk, kOk, kMissing}));
+}
+
+TEST(SiteStates, StoppedPosesAndAQuietStatusLeaveNothingKnown) {
+  SiteEvidence e = four_sites();
+  e.status_state = {0, 0, 0, 0};
+  e.status_received_us = 1'000'000;
+  // the poses stalled, but the status is current: it decides
+  EXPECT_EQ(site_states(e, 1'600'000, 500'000), (std::vector<SiteState>(4, kOk)));
+  // exactly at the limits both still count
+  EXPECT_EQ(site_states(e, 1'000'000 + kStatusSilenceUs, 500'000), (std::vector<SiteState>(4, kOk)));
+  EXPECT_EQ(site_states(e, 1'000'001 + kStatusSilenceUs, 500'000), (std::vector<SiteState>(4, kMissing)));
+  // without any status, the pose alone counts until it stalls
+  SiteEvidence p = four_sites();
+  EXPECT_EQ(site_states(p, 1'500'000, 500'000), (std::vector<SiteState>(4, kOk)));
+  EXPECT_EQ(site_states(p, 1'500'001, 500'000), (std::vector<SiteState>(4, kMissing)));
 }
 
 }  // namespace

@@ -60,34 +60,56 @@ TEST(ViewModel, PoseBecomesPositionsActivitiesAndSites) {
   EXPECT_EQ(j["points"][1]["parent"], 0);
 }
 
-TEST(ViewModel, DegradedSiteTurnsMissingWhenPosesStop) {
+TEST(ViewModel, SiteStatesFollowTheDaemonsStatus) {
   ViewModel model(500'000);
   MessageRouter router(model, {}, chain_figures());
   const ViewerChannels ch;
   send(router, ch.skeleton, skeleton_message(2), 100);
   send(router, ch.pose, pose_message(1, {0, 0}, 0.0, 0b1000), 1'000'000);
-  EXPECT_EQ(model.snapshot(1'400'000).site_states[3], SiteState::kDegraded);
-  EXPECT_EQ(model.snapshot(1'600'000).site_states[3], SiteState::kMissing);
-  EXPECT_EQ(model.snapshot(1'600'000).site_states[0], SiteState::kOk);
+  EXPECT_EQ(model.snapshot(1'010'000).site_states[3], SiteState::kDegraded);  // the pose flags it
+  // The poses stop; the daemon says why, site by site (body_sites in another order than the skeleton's).
+  imupose::status_t st = status_message({2, 0, 1, 0});
+  st.body_sites = {"right_shin", "left_wrist", "right_wrist", "left_shin"};
+  send(router, ch.status, st, 1'020'000);
+  EXPECT_EQ(
+      model.snapshot(1'030'000).site_states,
+      (std::vector<SiteState>{SiteState::kOk, SiteState::kDegraded, SiteState::kOk, SiteState::kMissing}));
+  // A pose that still flags the missing site (its held value) does not bring it back; one that no
+  // longer flags it does.
+  send(router, ch.pose, pose_message(2, {0, 0}, 0.0, 0b1000), 1'040'000);
+  EXPECT_EQ(model.snapshot(1'040'000).site_states[3], SiteState::kMissing);
+  send(router, ch.pose, pose_message(3, {0, 0}), 1'050'000);
+  EXPECT_EQ(model.snapshot(1'050'000).site_states, (std::vector<SiteState>(4, SiteState::kOk)));
 }
 
-TEST(ViewModel, StatusOfALostSensorMarksItsSitesMissing) {
-  ViewModel model;
+TEST(ViewModel, QuietDaemonLeavesEverySiteMissing) {
+  ViewModel model(500'000);
   MessageRouter router(model, {}, chain_figures());
   const ViewerChannels ch;
   send(router, ch.skeleton, skeleton_message(2), 100);
-  send(router, ch.pose, pose_message(1, {0, 0}), 1000);
-  imupose::status_t st{};
-  st.num_sensors = 2;
-  st.sensor_names = {"a", "b"};
-  st.site_names = {"left_wrist,right_wrist", "left_shin"};
-  st.sensor_state = {1, 2};
-  st.bytes = st.packets = st.corrupt_packets = st.skipped_bytes = st.read_errors = st.reconnects = {0, 0};
-  st.packet_rate_hz = {100, 0};
-  st.lost_packets = {0, 0};
-  send(router, ch.status, st, 1000);
-  EXPECT_EQ(model.snapshot(1000).site_states,
-            (std::vector<SiteState>{SiteState::kOk, SiteState::kOk, SiteState::kMissing, SiteState::kOk}));
+  send(router, ch.pose, pose_message(1, {0, 0}), 1'000'000);
+  send(router, ch.status, status_message({0, 0, 0, 0}), 1'000'000);
+  EXPECT_EQ(model.snapshot(1'000'000 + kStatusSilenceUs).site_states[0], SiteState::kOk);  // status current
+  EXPECT_EQ(model.snapshot(1'000'001 + kStatusSilenceUs).site_states,
+            (std::vector<SiteState>(4, SiteState::kMissing)));
+}
+
+TEST(MessageRouter, StatusOfAnotherTypeVersionIsSkippedWithOneWarning) {
+  ViewModel model;
+  std::vector<std::string> warnings;
+  MessageRouter router(model, {}, chain_figures(), [&](const std::string& w) { warnings.push_back(w); });
+  // A status_t as an older poseserver encoded it: another fingerprint in the first 8 bytes.
+  std::vector<std::uint8_t> old = encoded(status_message({0, 0, 0, 0}));
+  old[0] ^= 0x5a;
+  for (int k = 0; k < 3; ++k) router.route("IMUPOSE_STATUS", old.data(), static_cast<int>(old.size()), k);
+  EXPECT_EQ(router.undecodable(), 3);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_EQ(warnings[0],
+            "poseview: skipping messages on IMUPOSE_STATUS that do not decode as imupose.status_t (another "
+            "version of the type, e.g. a recording of an older poseserver; said once per channel)");
+  // the pose channel warns on its own
+  router.route("IMUPOSE_POSE", old.data(), static_cast<int>(old.size()), 4);
+  EXPECT_EQ(warnings.size(), 2u);
 }
 
 TEST(ViewModel, FigureRebuiltOnlyWhenTheSkeletonChanges) {

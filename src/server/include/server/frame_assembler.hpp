@@ -53,6 +53,8 @@ class FrameAssembler {
   [[nodiscard]] const Settings& settings() const noexcept { return settings_; }
   /// Time of the latest sample of a site (0: none).
   [[nodiscard]] std::int64_t sample_utime(int site) const noexcept;
+  /// Host time the latest sample of a site was read (0: none).
+  [[nodiscard]] std::int64_t arrival_us(int site) const noexcept;
 
  private:
   Settings settings_;

@@ -1,8 +1,9 @@
-// Each sensor site's state as the viewer shows it: ok, degraded (the daemon flagged the site in the
-// newest pose: its sample is older than timeouts.degraded_ms and held) or missing (never sampled, its
-// sensor closed or lost, or the pose stream stopped while the site was degraded: poseserver
-// suspends poses once a site is older than timeouts.hold_ms, so after that only the last frame before
-// the stop says which site went away).
+// Each sensor site's state as the viewer shows it, from what poseserver says: status_t.site_state
+// (ok / degraded / missing per site, once a second and at once on a change) and the newest pose's
+// degraded_sites, whichever is newer. A site the status calls missing stays missing while poses still
+// flag it (poseserver holds a lost sensor's last value up to timeouts.hold_ms): only a pose that no
+// longer flags it, or a newer status, brings it back. Missing too: a site never sampled, and every
+// site once the daemon has gone quiet (no pose for the stall time and no status for kStatusSilenceUs).
 #pragma once
 
 #include <cstdint>
@@ -26,6 +27,9 @@ inline std::string_view site_state_name(SiteState s) noexcept {
   return "missing";
 }
 
+/// No status for this long (2.5 status periods) and no pose: nothing current is known of any site.
+inline constexpr std::int64_t kStatusSilenceUs = 2'500'000;
+
 struct SiteEvidence {
   int num_sites = 0;
   /// The newest pose: its degraded_sites mask and when it was received (µs; 0: no pose yet).
@@ -33,15 +37,14 @@ struct SiteEvidence {
   std::int64_t pose_received_us = 0;
   /// The newest sensor frame's per-site sample times (0: never sampled), empty when none arrived.
   std::vector<std::int64_t> sample_utime;
-  /// Per site: its sensor reported closed or lost in the newest status_t.
-  std::vector<bool> sensor_down;
+  /// The newest status_t: per site its site_state (status_t::SITE_*; -1 when the status does not
+  /// name the site) and when it was received (µs; 0: no status yet).
+  std::vector<std::int8_t> status_state;
+  std::int64_t status_received_us = 0;
 };
 
 /// `now_us` on the same clock as the receive times; `stalled_after_us`: how long without a pose
 /// counts as a stopped stream.
 std::vector<SiteState> site_states(const SiteEvidence& e, std::int64_t now_us, std::int64_t stalled_after_us);
-
-/// Sites of a status_t sensor entry ("left_wrist" or "left_wrist,right_wrist"), as the daemon names them.
-std::vector<std::string> split_sites(std::string_view sites);
 
 }  // namespace imupose::viewer

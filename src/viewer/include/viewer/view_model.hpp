@@ -66,9 +66,9 @@ class ViewModel {
   /// Installs the figure for the current skeleton (null: none can be drawn; `problem` says why).
   void set_figure(std::shared_ptr<const FigureModel> figure, std::string problem = {});
   void on_skeleton(const imupose::skeleton_t& msg);
-  void on_pose(const imupose::pose_t& msg, std::int64_t received_us);
-  void on_sensor_frame(const imupose::sensor_frame_t& msg, std::int64_t received_us);
-  void on_status(const imupose::status_t& msg, std::int64_t received_us);
+  void on_pose(imupose::pose_t msg, std::int64_t received_us);
+  void on_sensor_frame(imupose::sensor_frame_t msg, std::int64_t received_us);
+  void on_status(imupose::status_t msg, std::int64_t received_us);
   /// Forgets poses, frames and status (a seek in a log: they belong to another time).
   void clear_stream();
 
@@ -90,6 +90,7 @@ class ViewModel {
   std::optional<imupose::sensor_frame_t> frame_;
   std::int64_t frame_received_us_ = 0;
   std::optional<imupose::status_t> status_;
+  std::int64_t status_received_us_ = 0;
   std::vector<std::int64_t> recent_pose_times_;  ///< ring of receive times for the rate
   std::size_t recent_next_ = 0;
 };
