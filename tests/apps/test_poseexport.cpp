@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <lcm/lcm-cpp.hpp>
@@ -34,16 +35,21 @@ using ::testing::HasSubstr;
 
 using test_support::run_tool;
 
-template <typename Msg>
-void write_event(lcm::LogFile& log, const std::string& channel, const Msg& msg, std::int64_t utime) {
-  std::vector<std::uint8_t> buf(static_cast<std::size_t>(msg.getEncodedSize()));
-  msg.encode(buf.data(), 0, static_cast<int>(buf.size()));
+void write_bytes(lcm::LogFile& log, const std::string& channel, std::vector<std::uint8_t> buf,
+                 std::int64_t utime) {
   lcm::LogEvent e{};
   e.timestamp = utime;
   e.channel = channel;
   e.datalen = static_cast<std::int32_t>(buf.size());
   e.data = buf.data();
   ASSERT_EQ(log.writeEvent(&e), 0);
+}
+
+template <typename Msg>
+void write_event(lcm::LogFile& log, const std::string& channel, const Msg& msg, std::int64_t utime) {
+  std::vector<std::uint8_t> buf(static_cast<std::size_t>(msg.getEncodedSize()));
+  msg.encode(buf.data(), 0, static_cast<int>(buf.size()));
+  write_bytes(log, channel, std::move(buf), utime);
 }
 
 // Smooth, large joint motion (up to ~70 deg) so that every segment moves.
@@ -59,7 +65,8 @@ struct Session {
   Eigen::MatrixXd angles;
 };
 
-// skeleton_t at t = 0 and every 30 poses, pose_t every 33333 us, a status-like event on another channel.
+// skeleton_t at t = 0 and every 30 poses, pose_t every 33333 us, a status-like event on another channel
+// and an older poseserver's status_t (which today's type cannot decode) on the status channel.
 Session write_session(const std::string& path, const std::string& second_model_id = "") {
   Session s;
   s.model = load_model(std::string(IMUPOSE_SOURCE_DIR) + "/models/demo/demo.imp");
@@ -93,7 +100,11 @@ Session write_session(const std::string& path, const std::string& second_model_i
     p.window_class = static_cast<std::int16_t>(f / 30);
     p.frame_class = p.window_class;
     write_event(log, "IMUPOSE_POSE", p, t);
-    if (f % 10 == 0) write_event(log, "OTHER", sk, t);
+    if (f % 10 == 0) {
+      write_event(log, "OTHER", sk, t);
+      // a status message of another status_t version (another fingerprint): not decodable as today's
+      write_bytes(log, "IMUPOSE_STATUS", {0x5a, 0x17, 0x00, 0x42, 0x13, 0x37, 0x00, 0x01, 0, 0, 0, 0}, t);
+    }
   }
   return s;
 }
