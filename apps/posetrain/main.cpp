@@ -48,6 +48,7 @@ struct Cli {
   std::string out;
   std::string report;
   std::string kernel = "isotropic";
+  std::string optimizer = "bfgs";
   bool no_standardize = false;
   double min_gamma = 0.0;
   double min_gamma_fraction = 1e-2;
@@ -68,6 +69,10 @@ void stage_model_and_report(imupose::io::OutputSet& outputs, const Cli& cli, con
   outputs.commit();
 }
 
+imupose::GpOptimizer gp_optimizer(const Cli& cli) {
+  return cli.optimizer == "cg" ? imupose::GpOptimizer::kCg : imupose::GpOptimizer::kBfgs;
+}
+
 long max_frames_for(const Cli& cli, long mode_default) {
   if (!cli.max_frames_given) return mode_default;
   return cli.max_frames.value_or(0);  // 0: every frame, as the trainers take it
@@ -84,6 +89,7 @@ int train_from_manifest(const Cli& cli, const imupose::WindowSettings& window, b
   opt.max_frames_per_activity = static_cast<int>(max_frames_for(cli, kManifestMaxFrames));
   opt.svm_frames_per_activity = cli.svm_frames;
   opt.ard = cli.kernel == "ard";
+  opt.optimizer = gp_optimizer(cli);
   opt.representation = imupose::parse_feature_representation(cli.features);
   opt.noise = imupose::io::noise_from_spec(cli.noise);
   opt.seed = cli.seed;
@@ -153,7 +159,9 @@ int train(Cli& cli) {
   opt.gp.standardize_inputs = !cli.no_standardize;
   opt.gp.min_gamma = cli.min_gamma;
   opt.gp.min_gamma_fraction = cli.min_gamma_fraction;
+  opt.gp.optimizer = gp_optimizer(cli);
   opt.gp.cg.max_iterations = cli.max_iterations;
+  opt.gp.bfgs.max_iterations = cli.max_iterations;
   opt.gp.restarts = cli.restarts;
   opt.max_frames_per_activity = max_frames_for(cli, 0);
   opt.svm.probability = window.mode == imupose::WindowMode::kHmm;
@@ -247,6 +255,11 @@ int main(int argc, char** argv) {
   app.add_option("--kernel", cli.kernel,
                  "GP kernel: isotropic (the paper's, Eq. 1) or ard (one length-scale per input)")
       ->check(CLI::IsMember({"isotropic", "ard"}));
+  app.add_option("--optimizer", cli.optimizer,
+                 "GP likelihood minimiser: bfgs (quasi-Newton, fewest likelihood evaluations) or cg (the "
+                 "paper's conjugate gradients, Rasmussen's minimize.m)")
+      ->check(CLI::IsMember({"bfgs", "cg"}))
+      ->capture_default_str();
   app.add_flag("--no-standardize", cli.no_standardize, "do not standardise the GP inputs per feature");
   // The noise bounds are angles (radians): beyond pi a "noise" exceeds every joint's range.
   ic::add_real(app, "--min-gamma", cli.min_gamma, {0.0, 3.14159, "rad"},
@@ -254,7 +267,7 @@ int main(int argc, char** argv) {
   ic::add_real(app, "--min-gamma-fraction", cli.min_gamma_fraction, {0.0, 1.0, ""},
                "lower bound on gamma as a fraction of the targets' RMS standard deviation;");
   ic::add_integer(app, "--max-iterations", cli.max_iterations, {1, 100'000, ""},
-                  "conjugate-gradient iteration limit per activity;");
+                  "optimiser iteration limit per activity (CG line searches, BFGS steps);");
   ic::add_integer(app, "--restarts", cli.restarts, {0, 100, ""},
                   "extra optimiser runs from perturbed starts (best NLL wins);");
   auto* max_frames_opt =

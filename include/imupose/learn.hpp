@@ -4,6 +4,7 @@
 
 #include "imupose/learn/activity_window.hpp"
 #include "imupose/learn/baselines.hpp"
+#include "imupose/learn/bfgs_minimizer.hpp"
 #include "imupose/learn/cg_minimizer.hpp"
 #include "imupose/learn/estimator.hpp"
 #include "imupose/learn/gp_likelihood.hpp"

@@ -125,7 +125,13 @@ TrainResult train_model(const TrainingFrames& frames, const ModelMetadata& metad
   result.model.activities.resize(names.size());
   result.report.activities.resize(names.size());
 
-  // Activity GPs are independent: fit them in parallel, report in activity order.
+  // Activity GPs are independent: fit them in parallel, report in activity order. Threads beyond one
+  // per activity go to each fit's dense kernels (the fitted θ does not depend on their number).
+  unsigned threads =
+      options.threads != 0 ? options.threads : std::max(1U, std::thread::hardware_concurrency());
+  const unsigned fit_workers = std::min<unsigned>(threads, static_cast<unsigned>(names.size()));
+  GpTrainOptions gp_options = options.gp;
+  gp_options.threads = std::max(1U, threads / fit_workers);
   std::atomic<std::size_t> next{0};
   std::mutex mutex;
   std::exception_ptr failure;
@@ -139,7 +145,7 @@ TrainResult train_model(const TrainingFrames& frames, const ModelMetadata& metad
         for (auto k : keep) rows.push_back(rows_of[a][static_cast<std::size_t>(k)]);
         const Eigen::MatrixXd xa = take_rows(frames.x, rows);
         const Eigen::MatrixXd ya = take_rows(frames.y, rows);
-        GpTrainResult fit = train_gp(names[a], xa, ya, options.gp);
+        GpTrainResult fit = train_gp(names[a], xa, ya, gp_options);
         ActivityReport rep;
         rep.activity = names[a];
         rep.frames_available = static_cast<Eigen::Index>(rows_of[a].size());
@@ -162,11 +168,8 @@ TrainResult train_model(const TrainingFrames& frames, const ModelMetadata& metad
       }
     }
   };
-  unsigned threads =
-      options.threads != 0 ? options.threads : std::max(1U, std::thread::hardware_concurrency());
-  threads = std::min<unsigned>(threads, static_cast<unsigned>(names.size()));
   std::vector<std::thread> pool;
-  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
+  for (unsigned t = 1; t < fit_workers; ++t) pool.emplace_back(worker);
   worker();
   for (auto& t : pool) t.join();
   if (failure) std::rethrow_exception(failure);
@@ -247,7 +250,9 @@ nlohmann::json report_to_json(const TrainReport& report) {
         {"initial_nll", a.fit.initial_nll},
         {"gradient_norm", a.fit.gradient_norm},
         {"iterations", a.fit.iterations},
+        {"optimizer", a.fit.optimizer},
         {"evaluations", a.fit.evaluations},
+        {"gradient_evaluations", a.fit.gradient_evaluations},
         {"restarts", a.fit.restarts},
         {"converged", a.fit.converged},
         {"stop_reason", a.fit.stop_reason},

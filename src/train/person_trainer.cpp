@@ -130,6 +130,7 @@ PersonTrainResult train_person_model(const std::string& manifest_path, const Per
   }
   train::TrainOptions to;
   to.gp.kernel = o.ard ? KernelKind::kArd : KernelKind::kIsotropic;
+  to.gp.optimizer = o.optimizer;
   to.svm.c_grid = o.svm_c_grid;
   to.svm.gamma_grid = o.svm_gamma_grid;
   to.svm.folds = o.svm_folds;

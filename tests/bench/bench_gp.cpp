@@ -63,43 +63,60 @@ const Data& data(int m) {
   return it->second;
 }
 
+// Args: M, threads, optimiser (0 BFGS, 1 CG).
 void BM_Fit(benchmark::State& state) {
   const int m = static_cast<int>(state.range(0));
   const Data& d = data(m);
+  imupose::GpTrainOptions opt;
+  opt.threads = static_cast<unsigned>(state.range(1));
+  opt.optimizer = state.range(2) != 0 ? imupose::GpOptimizer::kCg : imupose::GpOptimizer::kBfgs;
   imupose::GpTrainReport rep;
   for (auto _ : state) {
-    rep = imupose::train_gp("bench", d.x, d.y).report;
+    rep = imupose::train_gp("bench", d.x, d.y, opt).report;
     // Not DoNotOptimize(rep.nll): Google Benchmark 1.7's "+r,m" asm constraint corrupts a double
     // held in a register with GCC 12 (the counter then shows garbage).
     benchmark::ClobberMemory();
   }
   state.counters["nll"] = rep.nll;
   state.counters["evaluations"] = rep.evaluations;
+  state.counters["gradients"] = rep.gradient_evaluations;
   state.counters["iterations"] = rep.iterations;
   state.counters["converged"] = rep.converged ? 1 : 0;
   state.counters["gamma"] = rep.params.gamma();
   state.counters["ms_per_eval"] = 1e3 * rep.seconds / rep.evaluations;
 }
 BENCHMARK(BM_Fit)
-    ->Arg(100)
-    ->Arg(250)
-    ->Arg(500)
+    ->ArgsProduct({{100, 250, 500}, {1, 2}, {0, 1}})
     ->Unit(benchmark::kMillisecond)
     ->MeasureProcessCPUTime()
     ->UseRealTime();
-BENCHMARK(BM_Fit)->Arg(1000)->Arg(2000)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Fit)
+    ->ArgsProduct({{1000, 2000}, {1, 2}, {0, 1}})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
+// Args: M, with gradient, threads. θ alternates between two values, so no call reuses the previous
+// factor.
 void BM_Likelihood(benchmark::State& state) {
   const int m = static_cast<int>(state.range(0));
   const Data& d = data(m);
   const Eigen::MatrixXd yc = d.y.rowwise() - d.y.colwise().mean();
   const imupose::Standardizer s = imupose::Standardizer::fit(d.x);
-  imupose::GpLikelihood lik(s.apply(d.x), yc, imupose::KernelKind::kIsotropic);
-  const auto p = imupose::SeKernelParams::isotropic(0.4, 2.0, 0.05);
+  imupose::GpLikelihood lik(s.apply(d.x), yc, imupose::KernelKind::kIsotropic,
+                            static_cast<unsigned>(state.range(2)));
+  const imupose::SeKernelParams p[2] = {imupose::SeKernelParams::isotropic(0.4, 2.0, 0.05),
+                                        imupose::SeKernelParams::isotropic(0.4, 2.0, 0.0501)};
   Eigen::VectorXd g;
-  for (auto _ : state) benchmark::DoNotOptimize(lik.evaluate(p, state.range(1) != 0 ? &g : nullptr));
+  int i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(lik.evaluate(p[i++ & 1], state.range(1) != 0 ? &g : nullptr));
 }
-BENCHMARK(BM_Likelihood)->Args({500, 0})->Args({500, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Likelihood)
+    ->ArgsProduct({{500, 2000}, {0, 1}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 const imupose::GpModel& model500() {
   static const imupose::GpModel m = imupose::train_gp("bench", data(500).x, data(500).y).model;

@@ -15,10 +15,17 @@
 //   ∂K/∂log β   = K_f ∘ R²/β²                    (isotropic; ARD: K_f ∘ Δ_k²/β_k² per input k)
 //   ∂K/∂log γ   = 2γ² I
 //
-// One evaluation costs one Cholesky factorisation K = LLᵀ, one triangular inverse L⁻¹ and the product
-// K⁻¹ = L⁻ᵀL⁻¹ (both blocked to exploit the triangle), i.e. about M³ flops, plus O(M²(D + d)). The
-// squared distances of the training inputs are computed once per likelihood object (isotropic case).
-// Only lower triangles are formed (K, W and the kernel are symmetric).
+// Cost of one evaluation. The value needs the Cholesky factor K = LLᵀ (M³/3 flops) and Z = L⁻¹Yc
+// (quad = |Z|², M²D). The gradient needs K⁻¹ itself, not only its trace: the β term is the elementwise
+// sum Σ_ij (K⁻¹)_ij (K_f ∘ R²)_ij, and R² is not a function of K. So a gradient evaluation adds
+// A = L⁻ᵀZ (M²D), L⁻¹ and K⁻¹ = L⁻ᵀL⁻¹ (LAPACK's trtri + lauum, 2M³/3 together, the cheapest explicit
+// inverse from the factor), W by one rank-D update, and O(M²) traces (O(M²d) for ARD): about M³ flops
+// in all, a value alone a third of that. The dense kernels are blocked (detail/blocked_cholesky.hpp)
+// and run on the likelihood's worker threads; the traces are reduced per block column in a fixed order,
+// so the result is bitwise the same for any thread count. A gradient requested at the θ (and jitter)
+// of the previous value-only call reuses its factor. The squared distances of the training inputs are
+// computed once per likelihood object (isotropic case). Only lower triangles are formed (K, W and the
+// kernel are symmetric).
 #pragma once
 
 #include <Eigen/Cholesky>
@@ -27,10 +34,12 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "imupose/core/angles.hpp"
 #include "imupose/core/error.hpp"
-#include "imupose/learn/detail/triangular.hpp"
+#include "imupose/learn/detail/blocked_cholesky.hpp"
+#include "imupose/learn/detail/kernel_exp.hpp"
 #include "imupose/learn/se_kernel.hpp"
 
 namespace imupose {
@@ -38,9 +47,10 @@ namespace imupose {
 class GpLikelihood {
  public:
   /// `x`: M×d inputs (already standardised if wanted), `y_centred`: M×D targets minus their mean.
+  /// `threads`: worker threads of the dense kernels, the caller's included (0: hardware concurrency).
   GpLikelihood(const Eigen::Ref<const Eigen::MatrixXd>& x, const Eigen::Ref<const Eigen::MatrixXd>& y_centred,
-               KernelKind kind)
-      : x_(x), y_(y_centred), kind_(kind) {
+               KernelKind kind, unsigned threads = 1)
+      : x_(x), y_(y_centred), kind_(kind), workers_(threads) {
     if (x.rows() != y_centred.rows())
       throw InvalidArgument("GpLikelihood: X has " + std::to_string(x.rows()) + " rows, Y has " +
                             std::to_string(y_centred.rows()));
@@ -54,12 +64,14 @@ class GpLikelihood {
     inv_.resize(m, m);
     w_.resize(m, m);
     a_.resize(m, y_.cols());
+    z_.resize(m, y_.cols());
   }
 
   [[nodiscard]] Eigen::Index num_train() const noexcept { return x_.rows(); }
   [[nodiscard]] Eigen::Index input_dim() const noexcept { return x_.cols(); }
   [[nodiscard]] Eigen::Index output_dim() const noexcept { return y_.cols(); }
   [[nodiscard]] KernelKind kind() const noexcept { return kind_; }
+  [[nodiscard]] unsigned threads() const noexcept { return workers_.pool.size(); }
 
   /// NLL at θ (Eq. 5 for D outputs) with `jitter` added to K's diagonal. Writes the gradient w.r.t.
   /// θ.to_vector() = [log α, log β.., log γ] when `grad` is non-null (jitter is held constant).
@@ -70,80 +82,127 @@ class GpLikelihood {
       throw InvalidArgument("GpLikelihood::evaluate: kernel kind differs from the likelihood's");
     const Eigen::Index m = num_train();
     const double dd = static_cast<double>(output_dim());
-    const Eigen::VectorXd w = p.inverse_sq_length_scales(input_dim());
-    const double log_a2 = 2.0 * p.log_alpha;
-    const double gamma2 = std::exp(2.0 * p.log_gamma);
-
-    if (kind_ == KernelKind::kArd) lower_sq_distances(x_, r2_, &w);  // r2_ holds Σ w_k Δ_k² then
-    const double scale = kind_ == KernelKind::kArd ? 1.0 : w(0);
-    for (Eigen::Index j = 0; j < m; ++j) {
-      kf_.col(j).tail(m - j).array() = (log_a2 - 0.5 * scale * r2_.col(j).tail(m - j).array()).exp();
-      chol_.col(j).tail(m - j) = kf_.col(j).tail(m - j);
-    }
-    chol_.diagonal().array() += gamma2 + jitter;
-    Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Lower> llt(chol_);
-    if (llt.info() != Eigen::Success || !chol_.diagonal().allFinite() ||
-        (chol_.diagonal().array() <= 0).any()) {
-      if (grad != nullptr) grad->setConstant(p.num_params(), std::numeric_limits<double>::quiet_NaN());
-      return std::numeric_limits<double>::infinity();
-    }
-    const double log_det = 2.0 * chol_.diagonal().array().log().sum();
-    a_ = y_;
-    llt.solveInPlace(a_);
-    const double quad = (y_.array() * a_.array()).sum();
-    const double nll =
-        0.5 * quad + 0.5 * dd * log_det + 0.5 * static_cast<double>(m) * dd * std::log(2.0 * kPi);
-    if (grad == nullptr) return nll;
-
-    // W = D·K⁻¹ − A Aᵀ (lower triangle).
-    detail::invert_lower_triangular(chol_, inv_);
-    w_.setZero();
-    detail::add_lower_gram_of_lower(inv_, w_, dd);
-    w_.selfadjointView<Eigen::Lower>().rankUpdate(a_, -1.0);
-
-    grad->setZero(p.num_params());
-    double g_alpha = 0.0;
-    double g_beta_iso = 0.0;
-    Eigen::VectorXd g_beta_ard = Eigen::VectorXd::Zero(kind_ == KernelKind::kArd ? input_dim() : 0);
-    Eigen::VectorXd t(m);
-    for (Eigen::Index j = 0; j < m; ++j) {
-      const Eigen::Index n = m - j;
-      // Off-diagonal entries appear twice in the full-matrix trace.
-      auto tj = t.head(n);
-      tj.array() = 2.0 * w_.col(j).tail(n).array() * kf_.col(j).tail(n).array();
-      tj(0) *= 0.5;
-      g_alpha += tj.sum();  // ½ tr(W·2K_f)
-      if (kind_ == KernelKind::kIsotropic) {
-        g_beta_iso += (tj.array() * r2_.col(j).tail(n).array()).sum();
+    const Eigen::VectorXd theta = p.to_vector();
+    const bool reuse = factor_valid_ && jitter == last_jitter_ && theta == last_theta_;
+    if (!reuse) {
+      factor_valid_ = false;
+      last_theta_ = theta;
+      last_jitter_ = jitter;
+      form_kernel(p, jitter);
+      if (!detail::cholesky_lower(chol_, workers_)) {
+        last_nll_ = std::numeric_limits<double>::infinity();
       } else {
-        for (Eigen::Index k = 0; k < input_dim(); ++k) {
-          g_beta_ard(k) += w(k) * (tj.array() * (x_.col(k).tail(n).array() - x_(j, k)).square()).sum();
-        }
+        const double log_det = 2.0 * chol_.diagonal().array().log().sum();
+        z_ = y_;
+        detail::solve_lower(chol_, z_, workers_);
+        last_nll_ = 0.5 * z_.squaredNorm() + 0.5 * dd * log_det +
+                    0.5 * static_cast<double>(m) * dd * std::log(2.0 * kPi);
+        factor_valid_ = std::isfinite(last_nll_);
       }
     }
-    (*grad)(0) = g_alpha;
-    if (kind_ == KernelKind::kIsotropic) {
-      (*grad)(1) = 0.5 * scale * g_beta_iso;
-    } else {
-      grad->segment(1, input_dim()) = 0.5 * g_beta_ard;
+    if (grad == nullptr) return last_nll_;
+    if (!factor_valid_) {
+      grad->setConstant(p.num_params(), std::numeric_limits<double>::quiet_NaN());
+      return std::numeric_limits<double>::infinity();
     }
-    (*grad)(p.num_params() - 1) = gamma2 * w_.diagonal().sum();  // ½ tr(W·2γ²I)
-    return nll;
+    gradient(p, *grad);
+    return last_nll_;
   }
 
  private:
-  /// Lower triangle of squared (optionally weighted) distances between the rows of x.
-  static void lower_sq_distances(const Eigen::MatrixXd& x, Eigen::MatrixXd& out,
-                                 const Eigen::VectorXd* weights = nullptr) {
-    const Eigen::Index m = x.rows();
-    for (Eigen::Index j = 0; j < m; ++j) {
-      auto col = out.col(j).tail(m - j);
-      col.setZero();
-      for (Eigen::Index k = 0; k < x.cols(); ++k) {
-        const double wk = weights != nullptr ? (*weights)(k) : 1.0;
-        col.array() += wk * (x.col(k).tail(m - j).array() - x(j, k)).square();
+  /// kf_ = K_f and chol_ = K_f + (γ² + jitter)·I (lower triangles), one task per block column.
+  void form_kernel(const SeKernelParams& p, double jitter) {
+    const Eigen::Index m = num_train();
+    const Eigen::VectorXd w = p.inverse_sq_length_scales(input_dim());
+    const double log_a2 = 2.0 * p.log_alpha;
+    const double diag = std::exp(2.0 * p.log_gamma) + jitter;
+    const bool ard = kind_ == KernelKind::kArd;
+    const double scale = ard ? 1.0 : w(0);
+    workers_.pool.run(static_cast<std::size_t>(detail::block_count(m)), [&](std::size_t t, unsigned) {
+      const Eigen::Index j0 = detail::block_start(static_cast<Eigen::Index>(t), m);
+      const Eigen::Index j1 = j0 + detail::block_size(static_cast<Eigen::Index>(t), m);
+      for (Eigen::Index j = j0; j < j1; ++j) {
+        const Eigen::Index n = m - j;
+        if (ard) lower_sq_distance_column(x_, j, r2_.col(j).tail(n), &w);  // r2_ holds Σ w_k Δ_k² then
+        auto kf = kf_.col(j).tail(n);
+        kf.array() = log_a2 - 0.5 * scale * r2_.col(j).tail(n).array();
+        detail::kernel_exp(kf.data(), n);
+        chol_.col(j).tail(n) = kf;
+        chol_(j, j) += diag;
       }
+    });
+  }
+
+  /// ∂NLL/∂log θ from the factor of the last value (see the top of this file). One task per block
+  /// column J forms W[J0:, J] = D·K⁻¹ − AAᵀ and that column's share of the three traces.
+  void gradient(const SeKernelParams& p, Eigen::VectorXd& grad) {
+    const Eigen::Index m = num_train();
+    const Eigen::Index d = input_dim();
+    const double dd = static_cast<double>(output_dim());
+    const bool ard = kind_ == KernelKind::kArd;
+    const Eigen::VectorXd w = p.inverse_sq_length_scales(d);
+    a_ = z_;
+    detail::solve_lower_transposed(chol_, a_, workers_);
+    detail::invert_lower(chol_, inv_, workers_);
+    const auto blocks = static_cast<std::size_t>(detail::block_count(m));
+    // Per block column: [tr part of α, β_1..β_n, γ], n = 1 or d.
+    const Eigen::Index nb = ard ? d : 1;
+    Eigen::MatrixXd partial = Eigen::MatrixXd::Zero(nb + 2, static_cast<Eigen::Index>(blocks));
+    workers_.pool.run(blocks, [&](std::size_t t, unsigned worker) {
+      const auto jb = static_cast<Eigen::Index>(t);
+      const Eigen::Index j0 = detail::block_start(jb, m);
+      const Eigen::Index nj = detail::block_size(jb, m);
+      auto& scratch = workers_.scratch[worker];
+      detail::lower_gram_block_column(inv_, jb, w_, scratch);
+      w_.block(j0, j0, m - j0, nj) *= dd;
+      detail::gemm_add(m - j0, nj, output_dim(), -1.0, detail::StridedView::col_major(a_.data(), m, j0, 0),
+                       detail::StridedView::col_major_transposed(a_.data(), m, j0, 0),
+                       w_.data() + j0 + j0 * m, m, scratch);
+      auto out = partial.col(jb);
+      Eigen::VectorXd tj(m);
+      for (Eigen::Index j = j0; j < j0 + nj; ++j) {
+        const Eigen::Index n = m - j;
+        // Off-diagonal entries appear twice in the full-matrix trace.
+        auto t_col = tj.head(n);
+        t_col.array() = 2.0 * w_.col(j).tail(n).array() * kf_.col(j).tail(n).array();
+        t_col(0) *= 0.5;
+        out(0) += t_col.sum();  // ½ tr(W·2K_f)
+        if (ard) {
+          for (Eigen::Index k = 0; k < d; ++k)
+            out(1 + k) += w(k) * (t_col.array() * (x_.col(k).tail(n).array() - x_(j, k)).square()).sum();
+        } else {
+          out(1) += (t_col.array() * r2_.col(j).tail(n).array()).sum();
+        }
+        out(nb + 1) += w_(j, j);
+      }
+    });
+    const Eigen::VectorXd total = partial.rowwise().sum();
+    const Eigen::Index last = p.num_params() - 1;
+    grad.resize(p.num_params());
+    grad(0) = total(0);
+    if (ard) {
+      grad.segment(1, d) = 0.5 * total.segment(1, d);
+    } else {
+      grad(1) = 0.5 * w(0) * total(1);
     }
+    grad(last) = std::exp(2.0 * p.log_gamma) * total(nb + 1);  // ½ tr(W·2γ²I)
+  }
+
+  /// Column j (rows j..M-1) of the squared (optionally weighted) distances between the rows of x.
+  static void lower_sq_distance_column(const Eigen::MatrixXd& x, Eigen::Index j,
+                                       Eigen::Ref<Eigen::VectorXd> col,
+                                       const Eigen::VectorXd* weights = nullptr) {
+    const Eigen::Index n = x.rows() - j;
+    col.setZero();
+    for (Eigen::Index k = 0; k < x.cols(); ++k) {
+      const double wk = weights != nullptr ? (*weights)(k) : 1.0;
+      col.array() += wk * (x.col(k).tail(n).array() - x(j, k)).square();
+    }
+  }
+
+  /// Lower triangle of squared (optionally weighted) distances between the rows of x.
+  static void lower_sq_distances(const Eigen::MatrixXd& x, Eigen::MatrixXd& out) {
+    for (Eigen::Index j = 0; j < x.rows(); ++j) lower_sq_distance_column(x, j, out.col(j).tail(x.rows() - j));
   }
 
   Eigen::MatrixXd x_;
@@ -155,6 +214,13 @@ class GpLikelihood {
   Eigen::MatrixXd inv_;   // L⁻¹
   Eigen::MatrixXd w_;     // lower triangle: D·K⁻¹ − AAᵀ
   Eigen::MatrixXd a_;     // K⁻¹ Yc
+  Eigen::MatrixXd z_;     // L⁻¹ Yc
+  detail::DenseWorkers workers_;
+  // The θ and jitter whose factor chol_ (and z_) hold, for a gradient requested after a value.
+  Eigen::VectorXd last_theta_;
+  double last_jitter_ = 0.0;
+  double last_nll_ = std::numeric_limits<double>::infinity();
+  bool factor_valid_ = false;
 };
 
 }  // namespace imupose

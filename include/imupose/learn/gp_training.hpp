@@ -3,9 +3,11 @@
 //
 // train_gp: inputs are standardised per feature (Standardizer, unless disabled), targets are centred by
 // their mean ȳ (Section 2.1), and θ = (α, β, γ) of the SE kernel (Eq. 1), shared by all D outputs, is
-// found by minimising the negative log marginal likelihood (Eq. 5, GpLikelihood) with nonlinear
-// conjugate gradients (minimize_cg, after Rasmussen's minimize.m), from a data-driven start and
-// optional random restarts. The result is the GpModel prediction needs and a fit report.
+// found by minimising the negative log marginal likelihood (Eq. 5, GpLikelihood) from a data-driven
+// start and optional random restarts. The optimiser is BFGS (minimize_bfgs: one value and one gradient
+// per step near the optimum, so about half the likelihood work of CG) or, as an option, the paper's
+// nonlinear conjugate gradients (minimize_cg, after Rasmussen's minimize.m). The result is the GpModel
+// prediction needs and a fit report.
 #pragma once
 
 #include <Eigen/Cholesky>
@@ -24,6 +26,7 @@
 #include "imupose/core/detail/random.hpp"
 #include "imupose/core/error.hpp"
 #include "imupose/core/standardizer.hpp"
+#include "imupose/learn/bfgs_minimizer.hpp"
 #include "imupose/learn/cg_minimizer.hpp"
 #include "imupose/learn/gp_likelihood.hpp"
 #include "imupose/learn/gp_model.hpp"
@@ -31,8 +34,22 @@
 
 namespace imupose {
 
+/// Minimiser of the NLL over log θ.
+enum class GpOptimizer : std::uint8_t {
+  kBfgs = 0,  ///< quasi-Newton with a value-only backtracking line search (bfgs_minimizer.hpp)
+  kCg = 1,    ///< the paper's conjugate gradients after Rasmussen's minimize.m (cg_minimizer.hpp)
+};
+
+inline const char* gp_optimizer_name(GpOptimizer o) noexcept {
+  return o == GpOptimizer::kCg ? "cg" : "bfgs";
+}
+
 struct GpTrainOptions {
   KernelKind kernel = KernelKind::kIsotropic;
+  GpOptimizer optimizer = GpOptimizer::kBfgs;
+  /// Threads of the likelihood's dense kernels, the caller's included (0: hardware concurrency). The
+  /// fitted θ is bitwise the same for any number.
+  unsigned threads = 1;
   bool standardize_inputs = true;
   /// Starting θ (standardised input space). Default: from the data (see train_gp).
   std::optional<SeKernelParams> initial;
@@ -49,11 +66,12 @@ struct GpTrainOptions {
   int restarts = 0;
   double restart_spread = 1.0;
   std::uint64_t seed = 1;
-  /// CG limits and tolerances. The effective gradient tolerance is
-  /// max(cg.gradient_tolerance, relative_gradient_tolerance · M · D): the NLL is a sum over M·D terms,
+  /// Limits and tolerances of the two optimisers. The effective gradient tolerance is
+  /// max(gradient_tolerance, relative_gradient_tolerance · M · D): the NLL is a sum over M·D terms,
   /// so its gradient and curvature grow with M·D and an absolute tolerance would be needlessly strict
   /// for large problems (a remaining gradient g changes the NLL by about g²/(2·curvature)).
   CgOptions cg{200, 600, 1e-6, 1e-12, 1.0};
+  BfgsOptions bfgs{200, 600, 1e-6, 1e-12, 2.0, 0.5};
   double relative_gradient_tolerance = 1e-6;
   /// Jitter ladder for a failing Cholesky factorisation: 0, then relative_jitter_start · s, ×10 per step
   /// up to relative_jitter_max · s, with s = α² + γ² (the diagonal of K). Beyond: NumericalError.
@@ -63,14 +81,16 @@ struct GpTrainOptions {
 
 struct GpTrainReport {
   std::string activity;
-  int iterations = 0;   ///< CG line searches (all runs)
-  int evaluations = 0;  ///< likelihood evaluations (all runs)
-  int restarts = 0;     ///< additional runs done
-  double nll = 0.0;     ///< final NLL (Eq. 5 with constant, D/2·log|K|)
+  std::string optimizer;         ///< gp_optimizer_name() of the optimiser used ("" when not optimised)
+  int iterations = 0;            ///< CG line searches or BFGS steps (all runs)
+  int evaluations = 0;           ///< likelihood values, i.e. Cholesky factorisations (all runs)
+  int gradient_evaluations = 0;  ///< likelihood gradients (CG: one per value; all runs)
+  int restarts = 0;              ///< additional runs done
+  double nll = 0.0;              ///< final NLL (Eq. 5 with constant, D/2·log|K|)
   double initial_nll = 0.0;
   double gradient_norm = 0.0;  ///< |∂NLL/∂log θ| at the result (γ-bound coordinate, see GpTrainOptions)
   bool converged = false;
-  std::string stop_reason;  ///< cg_stop_name() of the best run, or "not_optimized"
+  std::string stop_reason;  ///< cg_stop_name() of the best run (both optimisers), or "not_optimized"
   double jitter = 0.0;      ///< absolute jitter added to K's diagonal (0 if none needed)
   double seconds = 0.0;
   double gamma_lower_bound = 0.0;
@@ -209,7 +229,8 @@ inline GpModel make_gp_model(const std::string& activity, const Eigen::Ref<const
 }
 
 /// Trains one activity's GP: validates (NaN/Inf, row mismatch, < 2 rows → InvalidArgument), standardises,
-/// centres, minimises the NLL over log θ with CG (plus optional restarts), and factorises K at the optimum.
+/// centres, minimises the NLL over log θ with BFGS or CG (plus optional restarts), and factorises K at the
+/// optimum.
 inline GpTrainResult train_gp(const std::string& activity, const Eigen::Ref<const Eigen::MatrixXd>& x,
                               const Eigen::Ref<const Eigen::MatrixXd>& y, const GpTrainOptions& opt = {}) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -242,7 +263,7 @@ inline GpTrainResult train_gp(const std::string& activity, const Eigen::Ref<cons
   GpTrainReport rep;
   rep.activity = activity;
   rep.gamma_lower_bound = gamma_min;
-  GpLikelihood lik(xs, yc, start.kind);
+  GpLikelihood lik(xs, yc, start.kind, opt.threads);
   const double g2min = gamma_min * gamma_min;
 
   // Optimisation coordinates u: θ's vector with the last entry replaced by u, γ² = γ_min² + exp(2u).
@@ -266,42 +287,55 @@ inline GpTrainResult train_gp(const std::string& activity, const Eigen::Ref<cons
   }
 
   Eigen::VectorXd grad_theta;
-  auto objective = [&](const Eigen::VectorXd& u, Eigen::VectorXd& grad) {
+  // NLL at u; the gradient w.r.t. u when `grad` is non-null.
+  auto objective = [&](const Eigen::VectorXd& u, Eigen::VectorXd* grad) {
     const SeKernelParams p = from_u(u);
     if (!p.to_vector().allFinite()) {
-      grad.setConstant(u.size(), std::numeric_limits<double>::quiet_NaN());
+      if (grad != nullptr) grad->setConstant(u.size(), std::numeric_limits<double>::quiet_NaN());
       return std::numeric_limits<double>::infinity();
     }
+    if (grad == nullptr) return lik.evaluate(p, nullptr, jitter);
     const double f = lik.evaluate(p, &grad_theta, jitter);
-    grad = grad_theta;
+    *grad = grad_theta;
     // Chain rule for the γ coordinate: d log γ / du = exp(2u) / (γ_min² + exp(2u)).
     const double e2u = std::exp(2.0 * u(u.size() - 1));
-    grad(grad.size() - 1) *= e2u / (g2min + e2u);
+    (*grad)(grad->size() - 1) *= e2u / (g2min + e2u);
     return f;
   };
 
   SeKernelParams best = start;
   {
     Eigen::VectorXd g;
-    rep.initial_nll = objective(to_u(start), g);
+    rep.initial_nll = objective(to_u(start), &g);
     rep.nll = rep.initial_nll;
     rep.gradient_norm = g.norm();
   }
   rep.stop_reason = "not_optimized";
   if (opt.optimize) {
+    rep.optimizer = gp_optimizer_name(opt.optimizer);
     detail::SplitMix64Normals normal(opt.seed);  // reproducible on every platform
+    const double tolerance_floor = opt.relative_gradient_tolerance * static_cast<double>(x.rows() * y.cols());
     CgOptions cg = opt.cg;
-    cg.gradient_tolerance = std::max(
-        cg.gradient_tolerance, opt.relative_gradient_tolerance * static_cast<double>(x.rows() * y.cols()));
+    cg.gradient_tolerance = std::max(cg.gradient_tolerance, tolerance_floor);
+    BfgsOptions bfgs = opt.bfgs;
+    bfgs.gradient_tolerance = std::max(bfgs.gradient_tolerance, tolerance_floor);
+    auto cg_objective = [&](const Eigen::VectorXd& u, Eigen::VectorXd& grad) { return objective(u, &grad); };
     double best_f = std::numeric_limits<double>::infinity();
     for (int run = 0; run <= opt.restarts; ++run) {
       Eigen::VectorXd u0 = to_u(start);
       if (run > 0) {
         for (Eigen::Index i = 0; i < u0.size(); ++i) u0(i) += opt.restart_spread * normal.next();
       }
-      const CgResult r = minimize_cg(objective, u0, cg);
+      BfgsResult r;
+      if (opt.optimizer == GpOptimizer::kCg) {
+        static_cast<CgResult&>(r) = minimize_cg(cg_objective, u0, cg);
+        r.gradient_evaluations = r.evaluations;  // CG takes a gradient with every value
+      } else {
+        r = minimize_bfgs(objective, u0, bfgs);
+      }
       rep.iterations += r.iterations;
       rep.evaluations += r.evaluations;
+      rep.gradient_evaluations += r.gradient_evaluations;
       if (run > 0) ++rep.restarts;
       if (std::isfinite(r.f) && r.f < best_f) {
         best_f = r.f;

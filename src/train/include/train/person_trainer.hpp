@@ -37,7 +37,8 @@ struct PersonTrainOptions {
   /// grouped CV accuracy inside the training takes rises with it (Bandai, poseeval: 94.9 -> 95.3%,
   /// 95.7 -> 96.0%, 91.5 -> 91.6% per style), at about twice the SVM training time.
   int svm_frames_per_activity = 600;
-  bool ard = false;  ///< ARD kernel (default: the paper's isotropic kernel)
+  bool ard = false;                            ///< ARD kernel (default: the paper's isotropic kernel)
+  GpOptimizer optimizer = GpOptimizer::kBfgs;  ///< minimiser of the GP likelihood
   FeatureRepresentation representation = FeatureRepresentation::kGravity;
   NoiseParams noise = NoiseParams::defaults();  ///< virtual-sensor noise during training
   std::uint64_t seed = 1;
