@@ -138,6 +138,22 @@ TEST_F(ToolInputs, PosetrainMaxFramesSpellsAllAndShowsItsDefault) {
   EXPECT_TRUE(fs::exists(path("m.imp")));
 }
 
+TEST_F(ToolInputs, PosetrainOptimizerIsBfgsOrTheCgOfThePaper) {
+  write_csv("train.csv");
+  auto r = run({POSETRAIN_EXE, "--help"});
+  EXPECT_THAT(r.output, HasSubstr("--optimizer TEXT:{bfgs,cg}=bfgs"));
+  for (const std::string optimizer : {"cg", "bfgs"}) {
+    r = run({POSETRAIN_EXE, "--csv", path("train.csv"), "--out", path("m.imp"), "--report", path("r.json"),
+             "--optimizer", optimizer, "--quiet"});
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_THAT(read_all(path("r.json")), HasSubstr("\"optimizer\": \"" + optimizer + "\""));
+  }
+  r = run({POSETRAIN_EXE, "--csv", path("train.csv"), "--out", path("n.imp"), "--optimizer", "newton"});
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("--optimizer"));
+  EXPECT_FALSE(fs::exists(path("n.imp")));
+}
+
 TEST_F(ToolInputs, PosetrainProgressInALogIsOneLinePerFinishedStage) {
   write_csv("train.csv");
   const auto r =

@@ -87,6 +87,89 @@ TEST(GpLikelihood, MatchesTheClosedFormForOneOutput) {
   EXPECT_NEAR(lik2.evaluate(p, nullptr), 2 * want, 1e-10 * std::abs(want));
 }
 
+// The straightforward dense formulas (Eq. 5 and R&W Eq. 5.9 with K⁻¹ from Eigen's LU inverse, every
+// derivative matrix formed in full): what the blocked implementation must reproduce.
+double dense_reference(const Eigen::MatrixXd& x, const Eigen::MatrixXd& yc, const SeKernelParams& p,
+                       Eigen::VectorXd& grad) {
+  const Eigen::Index m = x.rows();
+  const double dd = static_cast<double>(yc.cols());
+  const Eigen::MatrixXd k = se_kernel_matrix(p, x);
+  const Eigen::MatrixXd k_inv = k.inverse();
+  const Eigen::MatrixXd a = k_inv * yc;
+  const Eigen::MatrixXd w = dd * k_inv - a * a.transpose();
+  const Eigen::MatrixXd kf = k - std::exp(2 * p.log_gamma) * Eigen::MatrixXd::Identity(m, m);
+  grad.resize(p.num_params());
+  grad(0) = 0.5 * (w.array() * (2 * kf).array()).sum();
+  const Eigen::VectorXd iw = p.inverse_sq_length_scales(x.cols());
+  for (Eigen::Index b = 0; b < p.log_beta.size(); ++b) {
+    Eigen::MatrixXd dk(m, m);
+    for (Eigen::Index j = 0; j < m; ++j)
+      for (Eigen::Index i = 0; i < m; ++i) {
+        const double r2 = p.kind == KernelKind::kArd ? iw(b) * std::pow(x(i, b) - x(j, b), 2)
+                                                     : iw(0) * (x.row(i) - x.row(j)).squaredNorm();
+        dk(i, j) = kf(i, j) * r2;
+      }
+    grad(1 + b) = 0.5 * (w.array() * dk.array()).sum();
+  }
+  grad(p.num_params() - 1) = std::exp(2 * p.log_gamma) * w.trace();
+  return 0.5 * (yc.array() * a.array()).sum() +
+         0.5 * dd * std::log(k.llt().matrixL().determinant() * k.llt().matrixL().determinant()) +
+         0.5 * static_cast<double>(m) * dd * std::log(2 * kPi);
+}
+
+// Several blocks of the blocked kernels (block size 64) with a partial last one, both kernels, several θ.
+TEST(GpLikelihood, MatchesTheDenseFormulasAcrossBlocks) {
+  std::srand(21);
+  const Eigen::MatrixXd x = Eigen::MatrixXd::Random(150, 3) * 1.5;
+  const Eigen::MatrixXd y = centred((x * Eigen::MatrixXd::Random(3, 5)).array().sin().matrix() +
+                                    0.05 * Eigen::MatrixXd::Random(150, 5));
+  const SeKernelParams cases[] = {SeKernelParams::isotropic(1.0, 0.8, 0.1),
+                                  SeKernelParams::isotropic(0.4, 2.5, 0.3),
+                                  SeKernelParams::isotropic(2.0, 0.3, 0.05),
+                                  SeKernelParams::ard(1.2, Eigen::Vector3d(0.5, 1.0, 2.0), 0.07),
+                                  SeKernelParams::ard(0.3, Eigen::Vector3d(3.0, 0.7, 1.5), 0.2)};
+  for (const auto& p : cases) {
+    GpLikelihood lik(x, y, p.kind, 2);
+    Eigen::VectorXd g, want_g;
+    const double f = lik.evaluate(p, &g);
+    const double want = dense_reference(x, y, p, want_g);
+    EXPECT_LT(rel_err(f, want), 1e-10) << f << " vs " << want;
+    ASSERT_EQ(g.size(), want_g.size());
+    for (Eigen::Index i = 0; i < g.size(); ++i)
+      EXPECT_LT(grad_err(g, want_g, i), 1e-8) << i << ": " << g(i) << " vs " << want_g(i);
+    const Eigen::VectorXd fd = central_difference(lik, p);
+    for (Eigen::Index i = 0; i < g.size(); ++i)
+      EXPECT_LT(grad_err(g, fd, i), 1e-6) << i << ": " << g(i) << " vs " << fd(i);
+  }
+}
+
+TEST(GpLikelihood, BitwiseTheSameForAnyThreadCountAndAfterAValueAtTheSameTheta) {
+  std::srand(23);
+  const Eigen::MatrixXd x = Eigen::MatrixXd::Random(333, 4);
+  const Eigen::MatrixXd y = centred(Eigen::MatrixXd::Random(333, 7));
+  for (const auto& p : {SeKernelParams::isotropic(0.7, 1.3, 0.2),
+                        SeKernelParams::ard(0.7, Eigen::Vector4d(1.0, 2.0, 0.5, 1.5), 0.2)}) {
+    GpLikelihood one(x, y, p.kind, 1), two(x, y, p.kind, 2), three(x, y, p.kind, 3);
+    EXPECT_EQ(two.threads(), 2U);
+    Eigen::VectorXd g1, g2, g3, g_after_value;
+    const double f1 = one.evaluate(p, &g1);
+    const double f2 = two.evaluate(p, &g2);
+    const double f3 = three.evaluate(p, &g3);
+    EXPECT_EQ(f1, f2);
+    EXPECT_EQ(f1, f3);
+    EXPECT_EQ(g1, g2);
+    EXPECT_EQ(g1, g3);
+    // Value first, then the gradient from the kept factor; then another θ and back.
+    EXPECT_EQ(one.evaluate(SeKernelParams::from_vector(p.kind, p.to_vector().array() + 0.1), nullptr),
+              one.evaluate(SeKernelParams::from_vector(p.kind, p.to_vector().array() + 0.1), nullptr));
+    EXPECT_EQ(one.evaluate(p, nullptr), f1);
+    EXPECT_EQ(one.evaluate(p, &g_after_value), f1);
+    EXPECT_EQ(g_after_value, g1);
+    // A different jitter is a different K.
+    EXPECT_NE(one.evaluate(p, nullptr, 1e-3), f1);
+  }
+}
+
 TEST(GpLikelihood, NotPositiveDefiniteGivesInfinity) {
   const Eigen::MatrixXd x = Eigen::MatrixXd::Zero(10, 2);  // ten identical inputs: K = α²·11ᵀ + γ²I
   const Eigen::MatrixXd y = Eigen::MatrixXd::Random(10, 2);
@@ -95,6 +178,10 @@ TEST(GpLikelihood, NotPositiveDefiniteGivesInfinity) {
   EXPECT_EQ(lik.evaluate(SeKernelParams::isotropic(1.0, 1.0, 1e-30), &g),
             std::numeric_limits<double>::infinity());
   EXPECT_FALSE(g.allFinite());
+  EXPECT_EQ(lik.evaluate(SeKernelParams::isotropic(1.0, 1.0, 1e-30), nullptr),
+            std::numeric_limits<double>::infinity());
+  EXPECT_EQ(lik.evaluate(SeKernelParams::isotropic(1.0, 1.0, 1e-30), &g),
+            std::numeric_limits<double>::infinity());
   EXPECT_TRUE(std::isfinite(lik.evaluate(SeKernelParams::isotropic(1.0, 1.0, 1e-30), nullptr, 1e-6)));
 }
 

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <tuple>
 
 #include "support/gp_reference_data.hpp"
 #include "support/gp_test_support.hpp"
@@ -27,11 +28,12 @@ GpTrainOptions no_bound() {
   return o;
 }
 
-class GpTrainingVsSklearn : public ::testing::TestWithParam<std::string> {};
+class GpTrainingVsSklearn : public ::testing::TestWithParam<std::tuple<std::string, GpOptimizer>> {};
 
 TEST_P(GpTrainingVsSklearn, OptimisedNllIsNoWorseThanSklearn) {
-  const GpReference ref = load_gp_reference(GetParam());
+  const GpReference ref = load_gp_reference(std::get<0>(GetParam()));
   GpTrainOptions opt = no_bound();
+  opt.optimizer = std::get<1>(GetParam());
   opt.kernel = ref.kind == "ard" ? KernelKind::kArd : KernelKind::kIsotropic;
   opt.restarts = 3;
   // The same constraint as scikit-learn's noise_level >= 1e-8 (γ >= 1e-4): two problems have their
@@ -42,7 +44,12 @@ TEST_P(GpTrainingVsSklearn, OptimisedNllIsNoWorseThanSklearn) {
   opt.cg.function_tolerance = 0;
   opt.cg.max_iterations = 3000;
   opt.cg.max_evaluations = 10000;
+  opt.bfgs.gradient_tolerance = 1e-6;
+  opt.bfgs.function_tolerance = 0;
+  opt.bfgs.max_iterations = 3000;
+  opt.bfgs.max_evaluations = 10000;
   const GpTrainResult r = train_gp("ref", ref.x(), ref.y(), opt);
+  EXPECT_EQ(r.report.optimizer, gp_optimizer_name(opt.optimizer));
   const double sk = ref.scalar("nll_opt");
   EXPECT_LE(r.report.nll, sk + 1e-6 * ref.m) << "ours " << r.report.nll << " sklearn " << sk;
   EXPECT_LE(r.report.nll, r.report.initial_nll);
@@ -52,7 +59,49 @@ TEST_P(GpTrainingVsSklearn, OptimisedNllIsNoWorseThanSklearn) {
               1e-9 * std::abs(sk) + 1e-9);
 }
 
-INSTANTIATE_TEST_SUITE_P(Problems, GpTrainingVsSklearn, ::testing::ValuesIn(testing::gp_reference_names()));
+INSTANTIATE_TEST_SUITE_P(Problems, GpTrainingVsSklearn,
+                         ::testing::Combine(::testing::ValuesIn(testing::gp_reference_names()),
+                                            ::testing::Values(GpOptimizer::kBfgs, GpOptimizer::kCg)),
+                         [](const auto& param_info) {
+                           return std::get<0>(param_info.param) + "_" +
+                                  gp_optimizer_name(std::get<1>(param_info.param));
+                         });
+
+TEST(GpTraining, BfgsReachesCgsOptimumWithFewerEvaluations) {
+  const GpData dat = smooth_data(200, 4, 6, 0.05, 31);
+  GpTrainOptions cg;
+  cg.optimizer = GpOptimizer::kCg;
+  const GpTrainResult c = train_gp("a", dat.x, dat.y, cg);
+  const GpTrainResult b = train_gp("a", dat.x, dat.y);  // BFGS is the default
+  EXPECT_EQ(b.report.optimizer, "bfgs");
+  EXPECT_EQ(c.report.optimizer, "cg");
+  EXPECT_TRUE(b.report.converged) << b.report.stop_reason;
+  EXPECT_TRUE(c.report.converged) << c.report.stop_reason;
+  EXPECT_EQ(c.report.gradient_evaluations, c.report.evaluations);  // CG: a gradient with every value
+  EXPECT_LE(b.report.gradient_evaluations, b.report.evaluations);
+  EXPECT_LT(b.report.evaluations, c.report.evaluations);
+  // Both stop within the gradient tolerance 1e-6·M·D of the same optimum.
+  EXPECT_NEAR(b.report.nll, c.report.nll, 1e-6 * 200 * 6);
+  EXPECT_LT((b.report.params.to_vector() - c.report.params.to_vector()).cwiseAbs().maxCoeff(), 1e-3);
+}
+
+TEST(GpTraining, FitsAreDeterministicAndIndependentOfTheThreadCount) {
+  const GpData dat = smooth_data(260, 5, 8, 0.05, 37);  // five blocks of the dense kernels
+  for (const GpOptimizer o : {GpOptimizer::kBfgs, GpOptimizer::kCg}) {
+    GpTrainOptions opt;
+    opt.optimizer = o;
+    opt.threads = 2;
+    const GpTrainResult a = train_gp("a", dat.x, dat.y, opt);
+    const GpTrainResult b = train_gp("a", dat.x, dat.y, opt);
+    opt.threads = 1;
+    const GpTrainResult one = train_gp("a", dat.x, dat.y, opt);
+    EXPECT_EQ(a.report.params.to_vector(), b.report.params.to_vector()) << gp_optimizer_name(o);
+    EXPECT_EQ(a.report.params.to_vector(), one.report.params.to_vector()) << gp_optimizer_name(o);
+    EXPECT_EQ(a.report.nll, one.report.nll);
+    EXPECT_EQ(a.report.evaluations, one.report.evaluations);
+    EXPECT_EQ(a.model.weights, one.model.weights);
+  }
+}
 
 TEST(GpTraining, FitReportIsFilledIn) {
   const GpData dat = smooth_data(60, 3, 4, 0.05, 7);
