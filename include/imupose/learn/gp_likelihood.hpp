@@ -176,7 +176,8 @@ class GpLikelihood {
         out(nb + 1) += w_(j, j);
       }
     });
-    const Eigen::VectorXd total = partial.rowwise().sum();
+    Eigen::VectorXd total = Eigen::VectorXd::Zero(nb + 2);
+    for (Eigen::Index b = 0; b < partial.cols(); ++b) total += partial.col(b);  // in block order
     const Eigen::Index last = p.num_params() - 1;
     grad.resize(p.num_params());
     grad(0) = total(0);
