@@ -1,6 +1,7 @@
 // libFuzzer entry point for the model-file loader: any byte string must either load into a model that
 // passes Model::validate() and predicts finite values, or be rejected with FormatError. Anything else
 // (a crash, a sanitizer report, another exception type escaping) is a bug.
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -24,8 +25,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // With a classifier (or a single GP) the model must drive an Estimator: one frame through SVM,
     // window and blend, returning finite values.
     if (model.classifier || model.activities.size() == 1) {
-      imupose::Estimator est(model);
-      if (!est.update(Eigen::VectorXd::Zero(model.input_dim())) || !est.mean().allFinite()) std::abort();
+      imupose::EstimatorOptions variance;
+      variance.variance = true;  // with per-joint factors (section 6) the per-joint variance too
+      imupose::Estimator est(model, variance);
+      if (!est.update(Eigen::VectorXd::Zero(model.input_dim())) || !est.mean().allFinite() ||
+          !est.joint_variance().allFinite() || !std::isfinite(est.uncertainty()))
+        std::abort();
     }
     // Saving a loaded model and loading it again is a fixed point (nothing lost, nothing invented).
     const std::vector<std::uint8_t> once = imupose::model_to_bytes(model);

@@ -3,11 +3,12 @@
 set(imupose_header_tests
   core/test_angles core/test_orientation core/test_random core/test_standardizer
   learn/test_activity_window learn/test_baselines learn/test_cg_minimizer learn/test_estimator
-  learn/test_gp_likelihood learn/test_gp_model learn/test_gp_training learn/test_hmm_filter
+  learn/test_gp_likelihood learn/test_gp_model learn/test_gp_training learn/test_hmm_filter learn/test_joint_uncertainty
   learn/test_se_kernel learn/test_smo_solver learn/test_svm_cross_validation learn/test_svm_model
   learn/test_svm_training
   learn/detail/test_kernel_exp learn/detail/test_lower_solve learn/detail/test_squared_distances
   model/test_binary_io model/test_model_file model/test_model_file_body model/test_model_file_sections
+  model/test_model_file_uncertainty
   motion/test_body_model motion/test_body_skeleton motion/test_bvh motion/test_kinematics motion/test_motion_cleanup
   motion/test_pose_error motion/test_sensor_features motion/test_sensor_noise motion/test_time_alignment
   motion/test_virtual_sensor

@@ -15,6 +15,15 @@
 // x86-64 build, detail/lower_solve.hpp) the Estimator keeps a cache-line-packed copy of each GP's L for
 // it (M²/2 doubles per GP more memory, the same results).
 //
+// Per-joint variance (EstimatorOptions::joint_variance, when the model has JointUncertainty factors,
+// joint_uncertainty.hpp): GP n's variance of joint j is s_nj sigma_n^2(x), blended over the activities
+// as the variance of the mixture that Eq. 7's mean is the mean of (JointVarianceBlend::kMixture),
+//
+//     sigma_j^2(x) = sum_n w_n (s_nj sigma_n^2(x) + mu_nj^2) - mu_j^2,   mu_j = sum_n w_n mu_nj,
+//
+// so disagreeing activity models (around a switch) widen it, or as sum_n w_n s_nj sigma_n^2
+// (kWeighted). It costs O(D) per evaluated GP beyond the shared variance's solve.
+//
 // One Estimator per stream: it owns the window state. Construction validates everything and allocates
 // all buffers; update() is noexcept and allocation-free. reset() restarts the window (e.g. where the
 // `sequence` column of a CSV changes).
@@ -33,14 +42,25 @@
 #include "imupose/learn/activity_window.hpp"
 #include "imupose/learn/gp_model.hpp"
 #include "imupose/learn/hmm_filter.hpp"
+#include "imupose/learn/joint_uncertainty.hpp"
 #include "imupose/learn/svm_model.hpp"
 #include "imupose/model/model.hpp"
 
 namespace imupose {
 
+/// How the per-joint variances of the activity GPs are blended (see the file comment).
+enum class JointVarianceBlend : std::uint8_t {
+  kMixture,   ///< variance of the Eq. 7 mixture: sum w (s sigma^2 + mu^2) - mean^2
+  kWeighted,  ///< sum w s sigma^2
+};
+
 struct EstimatorOptions {
   bool variance = false;  ///< compute the blended predictive variance per frame (O(M^2) per active GP)
   VarianceKind variance_kind = VarianceKind::kObservation;
+  /// With `variance`: a variance per joint when the model has per-joint factors (joint_variance());
+  /// false keeps only the shared variance of Eq. 4 (variance()), as models without factors give.
+  bool joint_variance = true;
+  JointVarianceBlend joint_blend = JointVarianceBlend::kMixture;
 };
 
 class Estimator {
@@ -49,8 +69,10 @@ class Estimator {
   /// there is more than one activity; each of its classes must name one of the GPs (any order) and
   /// its input dimension must equal the GPs'. With a single GP and no classifier the weight is always 1.
   /// HMM mode uses Platt probabilities when the classifier has them, else a hard emission.
+  /// `uncertainty`: per-joint variance factors, one entry per GP (by name); none: shared variance only.
   Estimator(std::vector<GpModel> activities, std::optional<SvmModel> classifier,
-            const WindowSettings& settings = {}, const EstimatorOptions& options = {})
+            const WindowSettings& settings = {}, const EstimatorOptions& options = {},
+            const std::optional<JointUncertainty>& uncertainty = std::nullopt)
       : gps_(std::move(activities)),
         svm_(std::move(classifier)),
         settings_(settings),
@@ -99,6 +121,14 @@ class Estimator {
       if (detail::packed_lower_solve_available())
         scratch_.back().packed_factor = std::make_shared<const detail::PackedLowerFactor>(g.chol_lower);
     }
+    if (uncertainty) {
+      uncertainty->validate(names_, output_dim());
+      joint_factors_.resize(output_dim(), n);
+      for (Eigen::Index g = 0; g < n; ++g)
+        joint_factors_.col(g) = uncertainty->at(names_[static_cast<std::size_t>(g)]).factor();
+    }
+    joint_variance_ = Eigen::VectorXd::Zero(output_dim());
+    second_moment_ = Eigen::VectorXd::Zero(output_dim());
     mean_ = Eigen::VectorXd::Zero(output_dim());
     gp_mean_ = Eigen::VectorXd::Zero(output_dim());
     weights_ = Eigen::VectorXd::Zero(n);
@@ -109,7 +139,8 @@ class Estimator {
   /// From a loaded model (model_file.hpp): its GPs, classifier and window settings (WindowSettings{}
   /// when the file has none). The Estimator keeps its own copy, so `model` may go away.
   explicit Estimator(const Model& model, const EstimatorOptions& options = {})
-      : Estimator(model.activities, model.classifier, model.window.value_or(WindowSettings{}), options) {}
+      : Estimator(model.activities, model.classifier, model.window.value_or(WindowSettings{}), options,
+                  model.uncertainty) {}
 
   /// One raw frame (d features) at time `utime_us` (used by a time window). Returns false and changes
   /// nothing when x has the wrong size or is not finite. noexcept, allocation-free.
@@ -158,6 +189,8 @@ class Estimator {
     mean_.setZero();
     variance_ = 0.0;
     evaluated_ = 0;
+    const bool per_joint = has_joint_variance();
+    if (per_joint) start_joint_variance();
     for (Eigen::Index g = 0; g < n; ++g) {
       const double w = weights_(g);
       if (w == 0.0) continue;
@@ -166,8 +199,10 @@ class Estimator {
                     options_.variance ? &var : nullptr, options_.variance_kind);
       mean_ += w * gp_mean_;
       variance_ += w * var;
+      if (per_joint) add_joint_variance(g, w, var);
       ++evaluated_;
     }
+    if (per_joint) finish_joint_variance();
     ++frames_;
     return true;
   }
@@ -176,6 +211,19 @@ class Estimator {
   [[nodiscard]] const Eigen::VectorXd& mean() const noexcept { return mean_; }
   /// sum_n w_n sigma_n^2 when EstimatorOptions::variance, else 0.
   [[nodiscard]] double variance() const noexcept { return variance_; }
+  /// Whether update() computes a variance per joint: variance and joint_variance on, model with factors.
+  [[nodiscard]] bool has_joint_variance() const noexcept {
+    return options_.variance && options_.joint_variance && joint_factors_.size() > 0;
+  }
+  /// Blended per-joint predictive variance (D, rad^2) when has_joint_variance(), else zeros.
+  [[nodiscard]] const Eigen::VectorXd& joint_variance() const noexcept { return joint_variance_; }
+  /// One number for the frame's blended predictive uncertainty (rad): the RMS over joints of the
+  /// per-joint sigma, sqrt(mean_j sigma_j^2), with has_joint_variance(); else sqrt(variance()).
+  [[nodiscard]] double uncertainty() const noexcept {
+    return has_joint_variance() ? std::sqrt(joint_variance_.mean()) : std::sqrt(variance_);
+  }
+  /// Per-joint factors s_nj (D x activities, GP order); empty without them.
+  [[nodiscard]] const Eigen::MatrixXd& joint_factors() const noexcept { return joint_factors_; }
   /// Activity weights used for the blend (GP order, sum 1, pruned).
   [[nodiscard]] const Eigen::VectorXd& weights() const noexcept { return weights_; }
   /// Weights before pruning: the window histogram, the HMM posterior or the frame's one-hot/probabilities.
@@ -206,7 +254,16 @@ class Estimator {
   /// O(M^2) solve per GP is skipped). Allocation-free; the scratch already fits.
   void set_variance(bool on) noexcept {
     options_.variance = on;
-    if (!on) variance_ = 0.0;
+    if (!on) {
+      variance_ = 0.0;
+      joint_variance_.setZero();
+    }
+  }
+
+  /// Per-joint variance on or off from the next update() (has_joint_variance()); allocation-free.
+  void set_joint_variance(bool on) noexcept {
+    options_.joint_variance = on;
+    if (!on) joint_variance_.setZero();
   }
 
   /// Restarts the window/HMM (new stream or sequence); outputs are zeroed.
@@ -218,11 +275,27 @@ class Estimator {
     raw_weights_.setZero();
     decision_.setZero();
     variance_ = 0.0;
+    joint_variance_.setZero();
     frame_class_ = window_class_ = -1;
     evaluated_ = 0;
   }
 
  private:
+  // The per-joint blend, apart from the means' loop it is fed from (file comment).
+  void start_joint_variance() noexcept {
+    joint_variance_.setZero();
+    if (options_.joint_blend == JointVarianceBlend::kMixture) second_moment_.setZero();
+  }
+  void add_joint_variance(Eigen::Index g, double w, double var) noexcept {
+    joint_variance_ += (w * var) * joint_factors_.col(g);
+    if (options_.joint_blend == JointVarianceBlend::kMixture) second_moment_ += w * gp_mean_.cwiseAbs2();
+  }
+  void finish_joint_variance() noexcept {
+    if (options_.joint_blend != JointVarianceBlend::kMixture) return;
+    // sum w mu^2 - mean^2 >= 0 (Jensen); rounding may leave a tiny negative, hence the floor.
+    joint_variance_.array() += (second_moment_ - mean_.cwiseAbs2()).array().max(0.0);
+  }
+
   void prune() noexcept {
     const Eigen::Index n = num_activities();
     Eigen::Index best = 0;
@@ -262,6 +335,9 @@ class Estimator {
   Eigen::VectorXd mean_;
   Eigen::VectorXd gp_mean_;
   double variance_ = 0.0;
+  Eigen::MatrixXd joint_factors_;  // s_nj: D x activities
+  Eigen::VectorXd joint_variance_;
+  Eigen::VectorXd second_moment_;  // sum_n w_n mu_n^2 (mixture blend)
   Eigen::Index frame_class_ = -1;
   Eigen::Index window_class_ = -1;
   int evaluated_ = 0;

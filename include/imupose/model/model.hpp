@@ -7,6 +7,8 @@
 // single-activity model needs neither, and an Estimator uses WindowSettings{} when none is stored.
 // So is the person's body skeleton (section kind 5, body_skeleton.hpp): what the angles drive, for
 // viewers, BVH export and joint-position errors; prediction does not use it.
+// So are the per-joint uncertainty factors (section kind 6, joint_uncertainty.hpp): without them an
+// Estimator publishes the shared predictive variance of Eq. 4, as before they existed.
 // Sections this build does not know and that are flagged optional are kept verbatim in
 // `unknown_sections`, so loading and re-saving a file written by a newer build loses nothing.
 #pragma once
@@ -20,6 +22,7 @@
 #include "imupose/core/error.hpp"
 #include "imupose/learn/activity_window.hpp"
 #include "imupose/learn/gp_model.hpp"
+#include "imupose/learn/joint_uncertainty.hpp"
 #include "imupose/learn/svm_model.hpp"
 #include "imupose/motion/body_skeleton.hpp"
 
@@ -50,8 +53,9 @@ struct Model {
   ModelMetadata metadata;
   std::vector<GpModel> activities;     ///< one GP per activity, all with the same input and output dimension
   std::optional<SvmModel> classifier;  ///< activity classifier: one class per activity GP (by name)
-  std::optional<WindowSettings> window;  ///< how classifications become activity weights
-  std::optional<BodySkeleton> body;      ///< the person's skeleton the outputs drive
+  std::optional<WindowSettings> window;         ///< how classifications become activity weights
+  std::optional<BodySkeleton> body;             ///< the person's skeleton the outputs drive
+  std::optional<JointUncertainty> uncertainty;  ///< per-joint variance factors, low-confidence default
   std::vector<RawSection> unknown_sections;
 
   [[nodiscard]] Eigen::Index input_dim() const noexcept {
@@ -111,6 +115,11 @@ struct Model {
           throw InvalidArgument("Model: classifier class '" + name + "' has no activity GP");
     }
     if (window) window->validate();
+    if (uncertainty) {
+      std::vector<std::string> names;
+      for (const auto& g : activities) names.push_back(g.activity);
+      uncertainty->validate(names, output_dim());
+    }
     if (body) {
       body->validate();
       if (body->num_dofs() != output_dim())

@@ -13,7 +13,8 @@
 // and kept verbatim (Model::unknown_sections) otherwise. The SVM classifier (kind 3) and the activity
 // window (kind 4) are optional members of Model, written with the required flag; the body skeleton
 // (kind 5) is written WITHOUT it, since prediction does not need it: a reader that predates it skips it
-// and keeps it verbatim. The payload codec of
+// and keeps it verbatim. So is the per-joint uncertainty (kind 6): without it predictions are the same
+// and only the variance is the shared one. The payload codec of
 // every section kind is in detail/model_file_sections.hpp; the model types themselves (learn/) know
 // nothing of the file.
 #pragma once
@@ -46,11 +47,12 @@ inline constexpr std::size_t kModelSectionEntrySize = 32;
 inline constexpr std::uint32_t kModelMaxSections = 1U << 16U;
 
 enum class SectionKind : std::uint32_t {
-  kMetadata = 1,  ///< exactly one, required
-  kGp = 2,        ///< one per activity, required
-  kSvm = 3,       ///< activity classifier (one-vs-all SVM), 0 or 1, required
-  kWindow = 4,    ///< activity-window settings, 0 or 1, required
-  kBody = 5,      ///< the person's body skeleton, 0 or 1, optional
+  kMetadata = 1,     ///< exactly one, required
+  kGp = 2,           ///< one per activity, required
+  kSvm = 3,          ///< activity classifier (one-vs-all SVM), 0 or 1, required
+  kWindow = 4,       ///< activity-window settings, 0 or 1, required
+  kBody = 5,         ///< the person's body skeleton, 0 or 1, optional
+  kUncertainty = 6,  ///< per-joint variance factors and low-confidence default, 0 or 1, optional
 };
 inline constexpr std::uint32_t kSectionRequired =
     1U;  ///< flags bit 0: a reader that does not know the kind must fail
@@ -69,6 +71,8 @@ inline std::string section_kind_name(std::uint32_t kind) {
       return "window";
     case 5:
       return "body";
+    case 6:
+      return "uncertainty";
     default:
       return "kind " + std::to_string(kind);
   }
@@ -128,6 +132,11 @@ inline std::vector<std::uint8_t> model_to_bytes(const Model& model) {
     detail::ByteWriter w;
     detail::encode_body(*model.body, w);
     payloads.push_back({static_cast<std::uint32_t>(SectionKind::kBody), 0U, w.release()});
+  }
+  if (model.uncertainty) {
+    detail::ByteWriter w;
+    detail::encode_uncertainty(*model.uncertainty, w);
+    payloads.push_back({static_cast<std::uint32_t>(SectionKind::kUncertainty), 0U, w.release()});
   }
   for (const RawSection& s : model.unknown_sections) payloads.push_back({s.kind, s.flags, s.payload});
 
@@ -256,6 +265,10 @@ inline Model model_from_bytes(const std::uint8_t* data, std::size_t size,
       case SectionKind::kBody:
         if (model.body) r.fail_at(0, "second body section");
         model.body = detail::decode_body(r);
+        break;
+      case SectionKind::kUncertainty:
+        if (model.uncertainty) r.fail_at(0, "second uncertainty section");
+        model.uncertainty = detail::decode_uncertainty(r);
         break;
       default:
         if ((e.flags & kSectionRequired) != 0U)

@@ -18,6 +18,7 @@
 #include "imupose/model/detail/model_file_sections.hpp"
 #include "imupose/model/model_file.hpp"
 #include "support/model_file_corruptions.hpp"
+#include "support/section_codec_checks.hpp"
 
 namespace imupose {
 namespace {
@@ -102,30 +103,18 @@ TEST(BodySectionCodec, RoundTripIsBitIdentical) {
 }
 
 TEST(BodySectionCodec, EveryTruncationIsAFormatError) {
-  const Bytes good = encode_body_payload(small_body());
-  for (std::size_t n = 0; n < good.size(); ++n)
-    EXPECT_THROW(decode_body_payload(Bytes(good.begin(), good.begin() + static_cast<std::ptrdiff_t>(n))),
-                 FormatError)
-        << n;
+  testing::expect_every_truncation_fails(encode_body_payload(small_body()), decode_body_payload);
 }
 
 TEST(BodySectionCodec, CorruptFieldsAreRejectedWithOffsets) {
   const Bytes good = encode_body_payload(small_body());
   auto expect = [](const Bytes& b, const std::string& what) {
-    try {
-      (void)decode_body_payload(b);
-      ADD_FAILURE() << what;
-    } catch (const FormatError& e) {
-      EXPECT_THAT(e.what(), HasSubstr(what));
-      EXPECT_THAT(e.what(), HasSubstr("body section at byte"));
-    }
+    testing::expect_decode_error(decode_body_payload, b, what, "body section at byte");
   };
   // Layout: name "cmu31" (4 + 5 bytes), up axis @9, reserved @10..12, S @13, J @17, segment 0 @21:
   // name "hips" (4 + 4), parent @29, offset @33, rest rotation @57, end-site count @89.
   auto patched = [&good](std::size_t at, std::initializer_list<std::uint8_t> bytes) {
-    Bytes b(good);
-    for (std::uint8_t v : bytes) b.at(at++) = v;
-    return b;
+    return testing::patched(good, at, bytes);
   };
   expect(patched(9, {3}), "at byte 209: up axis 3 is not 1 (Y) or 2 (Z)");
   expect(patched(10, {1}), "at byte 210: reserved field is not zero");
@@ -230,25 +219,7 @@ std::vector<std::pair<std::string, Bytes>> corrupt_body_files(const Bytes& good)
 TEST(ModelFileBody, CorruptBodySectionsAreFormatErrors) {
   const Bytes good = model_to_bytes(model_with_body());
   const auto variants = corrupt_body_files(good);
-  const char* dir = std::getenv("IMUPOSE_WRITE_MODEL_CORPUS");
-  for (const auto& [name, bytes] : variants) {
-    SCOPED_TRACE(name);
-    try {
-      (void)model_from_bytes(bytes, name);
-      ADD_FAILURE() << name << " was accepted";
-    } catch (const FormatError& e) {
-      const std::string what = e.what();
-      EXPECT_TRUE(what.find("(body)") != std::string::npos ||
-                  what.find("inconsistent contents") != std::string::npos ||
-                  what.find("(gp)") != std::string::npos)
-          << what;
-      EXPECT_THAT(what, HasSubstr("model file '" + name + "'"));
-    }
-    if (dir != nullptr) {
-      std::ofstream out(std::filesystem::path(dir) / (name + ".imp"), std::ios::binary);
-      out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-    }
-  }
+  testing::expect_corrupt_files_rejected(variants, {"(body)", "inconsistent contents", "(gp)"});
   EXPECT_EQ(variants.size(), 10U);
 }
 

@@ -1,8 +1,8 @@
 // Payload codecs of the model-file sections (layout in models/README.md), one encode_X/decode_X pair per
-// section kind: metadata (1), GP (2), SVM classifier (3), activity window (4), body skeleton (5). Every
-// decoder checks each count against the bytes that remain BEFORE sizing a container, requires finite values,
-// and requires the payload to be consumed exactly; failures are FormatError naming the section and the
-// absolute offset.
+// section kind: metadata (1), GP (2), SVM classifier (3), activity window (4), body skeleton (5), per-joint
+// uncertainty (6). Every decoder checks each count against the bytes that remain BEFORE sizing a container,
+// requires finite values, and requires the payload to be consumed exactly; failures are FormatError naming
+// the section and the absolute offset.
 #pragma once
 
 #include <Eigen/Core>
@@ -504,6 +504,73 @@ inline BodySkeleton decode_body(ByteReader& r) {
   const std::vector<std::string> problems = b.problems();
   if (!problems.empty()) r.fail_at(0, "invalid body skeleton: " + problems.front());
   return b;
+}
+
+// ---- per-joint uncertainty (section kind 6) ----
+
+/// Layout version of the uncertainty payload: a layout change bumps it (a reader fails cleanly on one it
+/// does not know instead of misreading the factors).
+inline constexpr std::uint16_t kUncertaintyPayloadVersion = 1;
+
+inline void encode_uncertainty(const JointUncertainty& u, ByteWriter& w) {
+  const Eigen::Index outputs = u.activities.empty() ? 0 : u.activities.front().signal_scale.size();
+  w.u16(kUncertaintyPayloadVersion);
+  w.u16(0);
+  w.u32(static_cast<std::uint32_t>(u.activities.size()));
+  w.u32(static_cast<std::uint32_t>(outputs));
+  w.f64(u.low_confidence_sigma);
+  w.f64(u.low_confidence_quantile);
+  for (const JointVarianceScale& a : u.activities) {
+    w.str(a.activity);
+    for (Eigen::Index j = 0; j < outputs; ++j) w.f64(a.signal_scale(j));
+    for (Eigen::Index j = 0; j < outputs; ++j) w.f64(a.calibration(j));
+  }
+}
+
+/// Reads what encode_uncertainty() wrote: counts checked against the bytes that remain before any
+/// allocation, factors finite and > 0. Whether the activities and D match the GPs is Model::validate()'s.
+inline JointUncertainty decode_uncertainty(ByteReader& r) {
+  JointUncertainty u;
+  const std::size_t at_version = r.position();
+  const std::uint16_t version = r.u16();
+  if (version != kUncertaintyPayloadVersion)
+    r.fail_at(at_version, "uncertainty payload version " + std::to_string(version) +
+                              " is not supported (this "
+                              "build reads " +
+                              std::to_string(kUncertaintyPayloadVersion) + ")");
+  if (r.u16() != 0) r.fail_at(at_version + 2, "reserved field is not zero");
+  const std::size_t at_counts = r.position();
+  const std::uint64_t n = r.u32();
+  const std::uint64_t outputs = r.u32();
+  if (n < 1 || n > (1U << 16U) || outputs < 1)
+    r.fail_at(at_counts, "activity count " + std::to_string(n) + " or output count " +
+                             std::to_string(outputs) + " out of range (1..65536, >= 1)");
+  // Every activity takes at least a 4-byte name length and 2·D doubles.
+  if (outputs > r.remaining() / 16U || n * (4U + 16U * outputs) > r.remaining())
+    r.fail_at(at_counts, "counts N=" + std::to_string(n) + " D=" + std::to_string(outputs) +
+                             " need more bytes than the section holds (" + std::to_string(r.remaining()) +
+                             ")");
+  const std::size_t at_threshold = r.position();
+  u.low_confidence_sigma = r.finite_f64("low-confidence threshold");
+  u.low_confidence_quantile = r.finite_f64("low-confidence quantile");
+  if (u.low_confidence_sigma < 0 || u.low_confidence_quantile < 0 || u.low_confidence_quantile >= 1)
+    r.fail_at(at_threshold, "low-confidence threshold must be >= 0 and its quantile in [0, 1)");
+  u.activities.reserve(static_cast<std::size_t>(n));
+  for (std::uint64_t i = 0; i < n; ++i) {
+    JointVarianceScale a;
+    a.activity = r.str(kMaxModelString);
+    if (a.activity.empty()) r.fail("activity name is empty");
+    for (Eigen::VectorXd* v : {&a.signal_scale, &a.calibration}) {
+      v->resize(static_cast<Eigen::Index>(outputs));
+      for (Eigen::Index j = 0; j < v->size(); ++j) {
+        const std::size_t at = r.position();
+        (*v)(j) = r.finite_f64("variance factor");
+        if ((*v)(j) <= 0) r.fail_at(at, "variance factor of '" + a.activity + "' is not positive");
+      }
+    }
+    u.activities.push_back(std::move(a));
+  }
+  return u;
 }
 
 }  // namespace imupose::detail
