@@ -2,9 +2,10 @@
 //
 // Rows are one time-ordered stream: the activity window (paper Eq. 7) runs across rows and restarts
 // where the `sequence` column changes. Output columns, in this order: `sequence` (when the input has
-// it), the blended pose `y:<joint>` in the model's order, `var` (with --variance: the blended
-// predictive variance, Eq. 4), and with a classifier `class` (the frame's SVM class), `window_class`
-// (argmax of the window) and `w:<activity>` (the window weights).
+// it), the blended pose `y:<joint>` in the model's order, with --variance the blended predictive
+// variance (Eq. 4): `var:<joint>` per joint when the model has per-joint factors (model file section
+// 6), else (or with --shared-variance) the one shared `var`, and with a classifier `class` (the frame's SVM
+// class), `window_class` (argmax of the window) and `w:<activity>` (the window weights).
 //
 // Scoring: when the input also has the model's y:<joint> columns (ground truth, e.g. from posesynth),
 // the pose error of Eq. 8 (mean absolute wrapped joint-angle difference, degrees) is printed overall
@@ -121,6 +122,7 @@ int main(int argc, char** argv) {
   std::string out_path;
   std::string report_path;
   bool variance = false;
+  bool shared_variance = false;
   std::string activity;
   bool oracle = false;
   std::string bvh_path;
@@ -135,7 +137,12 @@ int main(int argc, char** argv) {
   app.add_option("--report", report_path,
                  "with y: columns in the input: write the Eq. 8 pose error (overall, per chain, per joint) "
                  "as JSON here");
-  app.add_flag("--variance", variance, "add the predictive variance column 'var' (radians squared)");
+  app.add_flag("--variance", variance,
+               "add the predictive variance (radians squared): columns var:<joint> when the model has "
+               "per-joint factors, else one column 'var'");
+  app.add_flag("--shared-variance", shared_variance,
+               "with --variance: the one shared column 'var' even when the model has per-joint factors "
+               "(the output of models trained before them)");
   auto* act = app.add_option("--activity", activity,
                              "known activity: use this activity's GP for every row (no classifier)");
   app.add_flag("--oracle", oracle,
@@ -202,7 +209,18 @@ int main(int argc, char** argv) {
       header.push_back("y:" + (model.metadata.joint_names.empty()
                                    ? "out" + std::to_string(j)
                                    : model.metadata.joint_names[static_cast<std::size_t>(j)]));
-    if (variance) header.emplace_back("var");
+    const bool per_joint = variance && !shared_variance && model.uncertainty.has_value();
+    if (per_joint) {
+      for (Eigen::Index j = 0; j < model.output_dim(); ++j)
+        header.push_back("var:" + (model.metadata.joint_names.empty()
+                                       ? "out" + std::to_string(j)
+                                       : model.metadata.joint_names[static_cast<std::size_t>(j)]));
+    } else if (variance) {
+      header.emplace_back("var");
+    }
+    auto push_variance = [&](std::vector<std::string>& row, const Eigen::VectorXd& v) {
+      for (Eigen::Index j = 0; j < v.size(); ++j) row.push_back(format_double(v(j)));
+    };
 
     std::vector<std::vector<std::string>> rows;
     rows.reserve(static_cast<std::size_t>(x.rows()));
@@ -214,8 +232,8 @@ int main(int argc, char** argv) {
                                        " activities but no classifier: give --activity or --oracle");
       imupose::EstimatorOptions eo;
       eo.variance = variance;
-      imupose::Estimator est(model.activities, model.classifier,
-                             model.window.value_or(imupose::WindowSettings{}), eo);
+      eo.joint_variance = per_joint;
+      imupose::Estimator est(model, eo);
       const bool classified = model.classifier.has_value();
       if (classified) {
         header.emplace_back("class");
@@ -235,7 +253,10 @@ int main(int argc, char** argv) {
         if (data.has_sequence) row.push_back(data.sequence[ri]);
         predicted.row(r) = est.mean().transpose();
         for (Eigen::Index j = 0; j < est.mean().size(); ++j) row.push_back(format_double(est.mean()(j)));
-        if (variance) row.push_back(format_double(est.variance()));
+        if (per_joint)
+          push_variance(row, est.joint_variance());
+        else if (variance)
+          row.push_back(format_double(est.variance()));
         if (classified) {
           row.push_back(est.activity_names()[static_cast<std::size_t>(est.frame_class())]);
           row.push_back(est.activity_names()[static_cast<std::size_t>(est.window_class())]);
@@ -257,7 +278,13 @@ int main(int argc, char** argv) {
         std::vector<std::string> row;
         if (data.has_sequence) row.push_back(data.sequence[ri]);
         for (Eigen::Index j = 0; j < mean.size(); ++j) row.push_back(format_double(mean(j)));
-        if (variance) row.push_back(format_double(imupose::predict_variance(*gp, x.row(r))(0)));
+        if (variance) {
+          const double shared = imupose::predict_variance(*gp, x.row(r))(0);
+          if (per_joint)
+            push_variance(row, shared * model.uncertainty->at(a).factor());
+          else
+            row.push_back(format_double(shared));
+        }
         rows.push_back(std::move(row));
       }
     }

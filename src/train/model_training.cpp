@@ -13,6 +13,7 @@
 
 #include "imupose/core/error.hpp"
 #include "imupose/core/standardizer.hpp"
+#include "imupose/learn/joint_uncertainty_fit.hpp"
 
 namespace imupose::train {
 namespace {
@@ -124,6 +125,11 @@ TrainResult train_model(const TrainingFrames& frames, const ModelMetadata& metad
   result.model.metadata = metadata;
   result.model.activities.resize(names.size());
   result.report.activities.resize(names.size());
+  // Per activity, the sequence of every GP training row (as an index): the leave-one-take-out groups of
+  // the per-joint uncertainty.
+  std::vector<std::vector<int>> row_groups(names.size());
+  std::map<std::string, int> sequence_index;
+  for (const auto& sq : frames.sequence) sequence_index.emplace(sq, static_cast<int>(sequence_index.size()));
 
   // Activity GPs are independent: fit them in parallel, report in activity order.
   std::atomic<std::size_t> next{0};
@@ -137,6 +143,10 @@ TrainResult train_model(const TrainingFrames& frames, const ModelMetadata& metad
         std::vector<Eigen::Index> rows;
         rows.reserve(keep.size());
         for (auto k : keep) rows.push_back(rows_of[a][static_cast<std::size_t>(k)]);
+        std::vector<int> groups;
+        for (auto r : rows)
+          groups.push_back(
+              frames.sequence.empty() ? 0 : sequence_index.at(frames.sequence[static_cast<std::size_t>(r)]));
         const Eigen::MatrixXd xa = take_rows(frames.x, rows);
         const Eigen::MatrixXd ya = take_rows(frames.y, rows);
         GpTrainResult fit = train_gp(names[a], xa, ya, options.gp);
@@ -156,6 +166,7 @@ TrainResult train_model(const TrainingFrames& frames, const ModelMetadata& metad
                              ", " + fmt_double(rep.fit.seconds, 3) + " s");
         result.model.activities[a] = std::move(fit.model);
         result.report.activities[a] = std::move(rep);
+        row_groups[a] = std::move(groups);
       } catch (...) {
         std::lock_guard<std::mutex> lock(mutex);
         if (!failure) failure = std::current_exception();
@@ -170,6 +181,25 @@ TrainResult train_model(const TrainingFrames& frames, const ModelMetadata& metad
   worker();
   for (auto& t : pool) t.join();
   if (failure) std::rethrow_exception(failure);
+
+  if (options.joint_uncertainty) {
+    const auto tu = std::chrono::steady_clock::now();
+    if (progress)
+      progress("uncertainty",
+               "per-joint variance factors: signal scales and leave-one-sequence-out "
+               "calibration of " +
+                   std::to_string(names.size()) + " activity GPs");
+    result.model.uncertainty = fit_joint_uncertainty(result.model.activities, row_groups);
+    result.report.uncertainty_seconds = seconds_since(tu);
+    result.report.low_confidence_sigma = result.model.uncertainty->low_confidence_sigma;
+    if (progress)
+      progress("uncertainty", "low-confidence threshold " +
+                                  fmt_double(result.model.uncertainty->low_confidence_sigma) +
+                                  " rad (RMS sigma, " +
+                                  fmt_double(100.0 * result.model.uncertainty->low_confidence_quantile, 3) +
+                                  "th percentile of the held-out training frames), " +
+                                  fmt_double(result.report.uncertainty_seconds, 3) + " s");
+  }
 
   if (options.train_classifier && names.size() >= 2) {
     // The classifier's frames: every activity capped at max_svm_frames_per_activity, in input order.
@@ -229,6 +259,8 @@ nlohmann::json report_to_json(const TrainReport& report) {
   using nlohmann::json;
   json j;
   j["seconds"] = report.seconds;
+  j["uncertainty"] = {{"seconds", report.uncertainty_seconds},
+                      {"low_confidence_sigma", report.low_confidence_sigma}};
   j["activities"] = json::array();
   for (const auto& a : report.activities) {
     const auto& p = a.fit.params;
@@ -311,6 +343,12 @@ std::string summary_table(const TrainReport& report) {
     out << line;
   } else {
     out << "classifier: none (one activity)\n";
+  }
+  if (report.low_confidence_sigma > 0) {
+    std::snprintf(line, sizeof line,
+                  "per-joint uncertainty: low-confidence threshold %.4g rad (RMS sigma), %.2f s\n",
+                  report.low_confidence_sigma, report.uncertainty_seconds);
+    out << line;
   }
   std::snprintf(line, sizeof line, "total %.2f s\n", report.seconds);
   out << line;

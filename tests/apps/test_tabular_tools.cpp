@@ -115,7 +115,10 @@ TEST_F(TabularTools, TrainThenPredictRecoversTargetsAndActivities) {
   EXPECT_EQ(table.header.front(), "sequence");
   ASSERT_GE(table.column("class"), 0);
   ASSERT_GE(table.column("w:walk"), 0);
-  ASSERT_GE(table.column("var"), 0);
+  // posetrain stores per-joint factors: one variance column per joint, no shared one.
+  EXPECT_TRUE(model.uncertainty.has_value());
+  EXPECT_EQ(table.column("var"), -1);
+  for (int j = 0; j < 3; ++j) ASSERT_GE(table.column("var:j" + std::to_string(j)), 0) << j;
   ASSERT_EQ(table.rows.size(), static_cast<std::size_t>(truth.x.rows()));
   double abs_err = 0;
   int correct = 0;
@@ -125,11 +128,41 @@ TEST_F(TabularTools, TrainThenPredictRecoversTargetsAndActivities) {
           std::stod(table.rows[r][static_cast<std::size_t>(table.column("y:j" + std::to_string(j)))]) -
           truth.y(static_cast<Eigen::Index>(r), j));
     correct += table.rows[r][static_cast<std::size_t>(table.column("class"))] == truth.activity[r] ? 1 : 0;
-    const double var = std::stod(table.rows[r][static_cast<std::size_t>(table.column("var"))]);
-    EXPECT_GT(var, 0.0);
+    for (int j = 0; j < 3; ++j)
+      EXPECT_GT(std::stod(table.rows[r][static_cast<std::size_t>(table.column("var:j" + std::to_string(j)))]),
+                0.0);
   }
   EXPECT_LT(abs_err / (3.0 * static_cast<double>(table.rows.size())), 0.05);
   EXPECT_EQ(correct, static_cast<int>(table.rows.size()));
+}
+
+// --variance with a known activity: var:<joint> = s_j · the GP's shared variance (Eq. 4), which
+// --shared-variance writes as the one column 'var' (the output of models without per-joint factors).
+TEST_F(TabularTools, PerJointVarianceColumnsScaleTheSharedOne) {
+  write_two_activity_csv("train.csv", 40, 4);
+  ASSERT_EQ(run(kTrain + " -q --csv " + path("train.csv") + " --out " + path("m.imp")).code, 0);
+  const imupose::Model model = imupose::load_model(path("m.imp"));
+  ASSERT_TRUE(model.uncertainty.has_value());
+  const std::string base = kPredict + " --model " + path("m.imp") + " --csv " + path("train.csv") +
+                           " --activity walk --variance --out ";
+  ASSERT_EQ(run(base + path("joint.csv")).code, 0);
+  ASSERT_EQ(run(base + path("shared.csv") + " --shared-variance").code, 0);
+  const auto joint = imupose::io::read_csv(path("joint.csv"));
+  const auto shared = imupose::io::read_csv(path("shared.csv"));
+  ASSERT_GE(shared.column("var"), 0);
+  EXPECT_EQ(shared.column("var:j0"), -1);
+  const Eigen::VectorXd s = model.uncertainty->at("walk").factor();
+  ASSERT_EQ(joint.rows.size(), shared.rows.size());
+  for (std::size_t r = 0; r < joint.rows.size(); ++r) {
+    const double v = std::stod(shared.rows[r][static_cast<std::size_t>(shared.column("var"))]);
+    for (int j = 0; j < 3; ++j) {
+      const double vj =
+          std::stod(joint.rows[r][static_cast<std::size_t>(joint.column("var:j" + std::to_string(j)))]);
+      EXPECT_NEAR(vj, s(j) * v, 1e-12 * s(j) * v) << r << "," << j;
+    }
+  }
+  // The factors differ between joints (j2 is a constant offset plus noise, j0 a smooth function).
+  EXPECT_NE(s(0), s(2));
 }
 
 TEST_F(TabularTools, KnownActivityModeUsesOneGp) {

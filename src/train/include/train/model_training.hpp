@@ -37,6 +37,10 @@ struct TrainOptions {
   /// cost grows faster than linearly with its frames; the grouped CV accuracy has levelled off by a few
   /// hundred frames per activity on the recordings (poseeval).
   Eigen::Index max_svm_frames_per_activity = 0;
+  /// Fit the per-joint uncertainty factors (model file section kind 6, joint_uncertainty_fit.hpp): the
+  /// per-output signal scales and a calibration on leave-one-sequence-out residuals of the training
+  /// frames (contiguous blocks when an activity has a single sequence), and the low-confidence default.
+  bool joint_uncertainty = true;
   /// Fit activity GPs on this many threads (0: hardware concurrency).
   unsigned threads = 0;
 };
@@ -53,6 +57,8 @@ struct ActivityReport {
 struct TrainReport {
   std::vector<ActivityReport> activities;
   std::optional<SvmTrainReport> classifier;
+  double uncertainty_seconds = 0;   ///< fitting the per-joint uncertainty factors
+  double low_confidence_sigma = 0;  ///< the stored default threshold (rad RMS σ; 0 without factors)
   double seconds = 0;
 };
 
