@@ -66,10 +66,20 @@ def main() -> int:
             flags.append(f"DEGRADED(sites={p.degraded_sites:#x})")
         if p.status & pose_t.STATUS_CALIBRATING:
             flags.append("CALIBRATING")
+        # Older generated types (before the constant) still decode: the bit is 16 on the wire.
+        if p.status & getattr(pose_t, "STATUS_LOW_CONFIDENCE", 16):
+            flags.append("LOW_CONFIDENCE")
         shown = []
         for j in range(min(args.joints, p.num_joints)):
             n = names["joints"][j] if j < len(names["joints"]) else f"j{j}"
-            shown.append(f"{n}={math.degrees(p.joint_angles[j]):.1f}")
+            # sigma of this joint: its own when the variance is per joint, else the shared one
+            v = None
+            if p.num_variance == p.num_joints:
+                v = p.variance[j]
+            elif p.num_variance >= 1:
+                v = p.variance[0]
+            sd = f"±{math.degrees(math.sqrt(max(v, 0.0))):.1f}" if v is not None else ""
+            shown.append(f"{n}={math.degrees(p.joint_angles[j]):.1f}{sd}")
         print(f"seq {p.seq} activity {act} latency {p.latency_us} us {' '.join(flags)} | {' '.join(shown)}",
               flush=True)
         body = names["body"]

@@ -2,7 +2,9 @@
 //
 // Text mode (default) is for people; --csv prints one line per message with full double precision
 // (%.17g, exact round trip), which the end-to-end tests parse:
-//   pose,<seq>,<utime>,<status>,<degraded_sites>,<frame_class>,<window_class>,<latency_us>,<variance0>,<n>,<angle_0..n-1>
+//   pose,<seq>,<utime>,<status>,<degraded_sites>,<frame_class>,<window_class>,<latency_us>,<variance0>,<n>,<angle_0..n-1>,<m>,<variance_0..m-1>
+//     (variance0 = the first variance, kept in its place for older parsers; m = num_variance: 1 shared,
+//     else one per joint; status bit 16 = STATUS_LOW_CONFIDENCE)
 //   frame,<seq>,<utime>,<degraded_sites>,<n_sites>,<yaw,pitch,roll per site>,<age_us per site>
 //   status,<utime>,<frames_published>,<frames_degraded>,<calibrating>,<n>,<name,state,packets,corrupt,skipped,read_errors,reconnects
 //   per sensor>
@@ -74,15 +76,18 @@ struct Printer {
                   static_cast<long long>(p->utime), p->status, p->degraded_sites, p->frame_class,
                   p->window_class, p->latency_us, p->num_variance > 0 ? p->variance[0] : 0.0, p->num_joints);
       for (double a : p->joint_angles) std::printf(",%.17g", a);
+      std::printf(",%d", p->num_variance);
+      for (double v : p->variance) std::printf(",%.17g", v);
       std::printf("\n");
     } else {
       std::string act = p->window_class >= 0 && static_cast<std::size_t>(p->window_class) < activities.size()
                             ? activities[static_cast<std::size_t>(p->window_class)]
                             : std::to_string(p->window_class);
-      std::printf("seq %lld%s  activity %s  latency %d us%s%s  ", static_cast<long long>(p->seq),
+      std::printf("seq %lld%s  activity %s  latency %d us%s%s%s  ", static_cast<long long>(p->seq),
                   gap_note.c_str(), act.c_str(), p->latency_us,
                   (p->status & imupose::pose_t::STATUS_DEGRADED) ? "  DEGRADED" : "",
-                  (p->status & imupose::pose_t::STATUS_CALIBRATING) ? "  CALIBRATING" : "");
+                  (p->status & imupose::pose_t::STATUS_CALIBRATING) ? "  CALIBRATING" : "",
+                  (p->status & imupose::pose_t::STATUS_LOW_CONFIDENCE) ? "  LOW_CONFIDENCE" : "");
       const int shown = std::min(p->num_joints, 6);
       for (int j = 0; j < shown; ++j) {
         const std::string name = static_cast<std::size_t>(j) < joints.size()
@@ -92,6 +97,13 @@ struct Printer {
                     degrees ? p->joint_angles[static_cast<std::size_t>(j)] * 180.0 / M_PI
                             : p->joint_angles[static_cast<std::size_t>(j)],
                     degrees ? "deg" : "rad");
+        // The joint's predictive sigma: its own with a per-joint variance, else the shared one.
+        if (p->num_variance > 0) {
+          const double v =
+              p->num_variance == p->num_joints ? p->variance[static_cast<std::size_t>(j)] : p->variance[0];
+          const double sd = std::sqrt(std::max(v, 0.0));
+          std::printf("±%.1f", degrees ? sd * 180.0 / M_PI : sd);
+        }
       }
       if (p->num_joints > shown) std::printf(" ... (%d joints)", p->num_joints);
       std::printf("\n");

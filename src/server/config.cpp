@@ -158,8 +158,13 @@ ServerConfig parse_server_config(const std::string& yaml, const std::string& pat
 
   const YamlNode out = root["output"];
   if (r.map(out, "output")) {
-    r.check_keys(out, "output", {"trigger", "rate_hz", "master_site", "variance"});
+    r.check_keys(out, "output",
+                 {"trigger", "rate_hz", "master_site", "variance", "joint_variance", "low_confidence_sigma"});
     c.output.variance = r.boolean(out["variance"], "output.variance").value_or(true);
+    c.output.joint_variance = r.boolean(out["joint_variance"], "output.joint_variance").value_or(true);
+    // Radians of RMS sigma; above pi an angle's sigma says nothing any more.
+    c.output.low_confidence_sigma =
+        r.number(out["low_confidence_sigma"], "output.low_confidence_sigma", Need::kOptional, 0.0, kPi);
     const std::string trig = r.string(out["trigger"], "output.trigger").value_or("rate");
     if (trig == "rate") {
       c.output.trigger = TriggerMode::kRate;

@@ -23,14 +23,20 @@ class ModelEstimator final : public FrameEstimator {
   ModelEstimator(Model model, ModelInfo info, const EstimatorOptions& options)
       : info_(std::move(info)),
         est_(std::move(model.activities), std::move(model.classifier),
-             model.window.value_or(WindowSettings{}), options) {}
+             model.window.value_or(WindowSettings{}), options, model.uncertainty) {
+    set_joint_variance(options.joint_variance);
+  }
 
   const ModelInfo& info() const noexcept override { return info_; }
   void reset() noexcept override { est_.reset(); }
   bool update(const Eigen::Ref<const Eigen::VectorXd>& x, PoseOutput& out) noexcept override {
     if (!est_.update(x)) return false;
     out.mean = est_.mean();  // same size: a copy, no allocation
-    out.variance(0) = est_.variance();
+    if (out.variance.size() > 1)
+      out.variance = est_.joint_variance();  // same size: a copy, no allocation
+    else
+      out.variance(0) = est_.variance();
+    out.uncertainty = est_.uncertainty();
     out.activity_weights = est_.weights();
     out.frame_class = static_cast<int>(est_.frame_class());
     out.window_class = static_cast<int>(est_.window_class());
@@ -40,6 +46,11 @@ class ModelEstimator final : public FrameEstimator {
   // output.variance: false must save the O(M^2) solve per active GP, not just hide its result.
   void set_compute_variance(bool on) override { est_.set_variance(on); }
   bool computes_variance() const noexcept override { return est_.options().variance; }
+  void set_joint_variance(bool on) override {
+    est_.set_joint_variance(on);
+    const bool per_joint = on && est_.joint_factors().size() > 0;
+    info_.variance_dim = per_joint ? static_cast<int>(est_.output_dim()) : 1;
+  }
 
  private:
   ModelInfo info_;
@@ -54,7 +65,8 @@ std::vector<std::uint8_t> read_bytes(const std::string& path) {
 
 }  // namespace
 
-std::unique_ptr<FrameEstimator> load_model_estimator(const std::string& path, bool variance) {
+std::unique_ptr<FrameEstimator> load_model_estimator(const std::string& path, bool variance,
+                                                     bool joint_variance) {
   const std::vector<std::uint8_t> bytes = read_bytes(path);
   Model model = model_from_bytes(bytes, path);  // FormatError naming section/offset
   const ModelMetadata& md = model.metadata;
@@ -109,9 +121,11 @@ std::unique_ptr<FrameEstimator> load_model_estimator(const std::string& path, bo
                         std::to_string(md.sensor_sites.size()) + " sites");
     info.roll_centres = Eigen::Map<const Eigen::VectorXd>(c.data(), static_cast<Eigen::Index>(c.size()));
   }
-  info.variance_dim = 1;
+  info.variance_dim = 1;  // set_joint_variance() makes it the joint count when the model has factors
+  if (model.uncertainty) info.low_confidence_sigma = model.uncertainty->low_confidence_sigma;
   EstimatorOptions opt;
   opt.variance = variance;  // pose_t carries the blended predictive variance (Eq. 4 per active GP)
+  opt.joint_variance = joint_variance;
   try {
     return std::make_unique<ModelEstimator>(std::move(model), std::move(info), opt);
   } catch (const InvalidArgument& e) {

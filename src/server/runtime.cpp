@@ -51,6 +51,13 @@ Runtime::Runtime(ServerConfig config, std::unique_ptr<FrameEstimator> estimator)
   corrected = Eigen::Matrix3Xd::Zero(3, static_cast<Eigen::Index>(cfg.sites.size()));
   x = Eigen::VectorXd::Zero(features.dimension());
   out = est->make_output();
+  // The model's default is stated for its per-joint variance; with the shared one only a configured
+  // threshold applies.
+  const bool per_joint = m.variance_dim > 1;
+  low_confidence_sigma = !cfg.output.variance              ? 0.0
+                         : cfg.output.low_confidence_sigma ? *cfg.output.low_confidence_sigma
+                         : per_joint                       ? m.low_confidence_sigma
+                                                           : 0.0;
   samples.reserve(4096);
 }
 
@@ -66,6 +73,7 @@ std::unique_ptr<Runtime> build_runtime(const std::string& config_path, const Ser
   if (!est) throw FormatError(cfg.model_path + ": the model could not be loaded");
   check_model_against_config(est->info(), cfg);
   est->set_compute_variance(cfg.output.variance);
+  est->set_joint_variance(cfg.output.joint_variance);
   auto r = std::make_unique<Runtime>(std::move(cfg), std::move(est));
   for (const sensors::SourceSpec& spec : r->cfg.sensors)
     r->slots.emplace_back(sensors::make_source(spec, options.source_factories, *options.clock),

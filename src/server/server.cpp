@@ -266,6 +266,8 @@ class Server::Loop {
     if (r.calibration.active()) status |= imupose::pose_t::STATUS_CALIBRATING;
     if (!r.calibration.calibrated()) status |= imupose::pose_t::STATUS_UNCALIBRATED;
     if (r.frame.held_mask != 0) status |= imupose::pose_t::STATUS_HELD;
+    if (r.low_confidence_sigma > 0.0 && r.out.uncertainty > r.low_confidence_sigma)
+      status |= imupose::pose_t::STATUS_LOW_CONFIDENCE;
     r.lcm->publish_sensor_frame(r.frame, seq_);
     r.lcm->publish_pose(r.frame, r.out, seq_, status, opt_.clock->now_us() - r.frame.newest_arrival);
     stats_.last_latency_us = opt_.clock->now_us() - r.frame.newest_arrival;

@@ -111,6 +111,7 @@ std::string snapshot_json(const Snapshot& s) {
   if (s.status & imupose::pose_t::STATUS_CALIBRATING) j.string("calibrating");
   if (s.status & imupose::pose_t::STATUS_UNCALIBRATED) j.string("uncalibrated");
   if (s.status & imupose::pose_t::STATUS_HELD) j.string("held");
+  if (s.status & imupose::pose_t::STATUS_LOW_CONFIDENCE) j.string("low_confidence");
   j.close(']');
   j.field("latency_us", s.latency_us);
   j.field("pose_rate_hz", s.pose_rate_hz);

@@ -69,3 +69,36 @@ TEST_F(Posesub, NoGapsInAnUnbrokenSequence) {
 }
 
 }  // namespace
+
+namespace {
+
+// Per-joint variance and the low-confidence bit: --csv appends num_variance and every variance after
+// the angles (the first variance stays in its old column); the text shows each joint's σ and the flag.
+TEST_F(Posesub, PrintsPerJointVarianceAndLowConfidence) {
+  {
+    lcm::LCM log("file://" + log_ + "?mode=w");
+    ASSERT_TRUE(log.good());
+    imupose::pose_t p{};
+    p.seq = 1;
+    p.num_joints = 2;
+    p.joint_angles = {0.5, -0.25};
+    p.num_variance = 2;
+    p.variance = {0.0004, 0.01};  // σ 0.02 and 0.1 rad
+    p.frame_class = p.window_class = -1;
+    p.status = imupose::pose_t::STATUS_LOW_CONFIDENCE;
+    log.publish("IMUPOSE_POSE", &p);
+  }
+  const std::string url = "file://" + log_;
+  auto r = imupose::test::run_tool_process(
+      {POSESUB_EXE, "--url", url, "--csv", "--count", "1", "--timeout", "20"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(
+      r.output,
+      HasSubstr("pose,1,0,16,0,-1,-1,0,0.00040000000000000002,2,0.5,-0.25,2,0.00040000000000000002,0.01\n"));
+  r = imupose::test::run_tool_process({POSESUB_EXE, "--url", url, "--count", "1", "--timeout", "20"});
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("LOW_CONFIDENCE"));
+  EXPECT_THAT(r.output, HasSubstr("j0=28.6deg±1.1 j1=-14.3deg±5.7"));  // σ of each joint, degrees
+}
+
+}  // namespace

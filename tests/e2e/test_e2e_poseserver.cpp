@@ -129,6 +129,7 @@ struct PoseLine {
   int status = 0, degraded = 0, frame_class = 0, window_class = 0, latency = 0;
   double variance = 0;
   std::vector<double> angles;
+  std::vector<double> variances;  ///< all num_variance values
 };
 struct FrameLine {
   long long seq = 0;
@@ -162,9 +163,13 @@ void parse_output(const std::string& text, std::vector<PoseLine>& poses, std::ve
       p.latency = std::stoi(c[7]);
       p.variance = std::strtod(c[8].c_str(), nullptr);
       const int n = std::stoi(c[9]);
-      if (static_cast<int>(c.size()) != 10 + n) continue;  // a line cut by the subscriber's exit
+      if (static_cast<int>(c.size()) < 11 + n) continue;  // a line cut by the subscriber's exit
       for (int j = 0; j < n; ++j)
         p.angles.push_back(std::strtod(c[static_cast<std::size_t>(10 + j)].c_str(), nullptr));
+      const int m = std::stoi(c[static_cast<std::size_t>(10 + n)]);
+      if (static_cast<int>(c.size()) != 11 + n + m) continue;
+      for (int j = 0; j < m; ++j)
+        p.variances.push_back(std::strtod(c[static_cast<std::size_t>(11 + n + j)].c_str(), nullptr));
       poses.push_back(p);
     } else if (c[0] == "frame" && c.size() >= 5) {
       FrameLine f;
@@ -322,7 +327,8 @@ TEST_F(E2e, RealModelPosesEqualOfflineEstimator) {
   spec.sites = kSites;
   spec.activities = 2;
   spec.frames_per_activity = 150;
-  const Model model = make_test_model(tracks_.ypr, spec);
+  Model model = make_test_model(tracks_.ypr, spec);
+  add_joint_uncertainty(model);  // the daemon publishes one variance per joint
   save_model(model, dir_ + "model.imp");
   write_config("", "{ trigger: rate, rate_hz: 100 }", "model.imp");
   start(false, bin_ + "/apps/poseserver/poseserver");
@@ -338,7 +344,8 @@ TEST_F(E2e, RealModelPosesEqualOfflineEstimator) {
   const Model loaded = load_model(dir_ + "model.imp");
   EstimatorOptions opt;
   opt.variance = true;
-  Estimator offline(loaded.activities, loaded.classifier, loaded.window.value_or(WindowSettings{}), opt);
+  Estimator offline(loaded, opt);
+  ASSERT_TRUE(offline.has_joint_variance());
   SensorFeatures features(FeatureRepresentation::kGravity, 4);
   Eigen::VectorXd x(12);
   std::set<int> classes;
@@ -353,7 +360,15 @@ TEST_F(E2e, RealModelPosesEqualOfflineEstimator) {
     for (int j = 0; j < 35; ++j)
       ASSERT_EQ(p.angles[static_cast<std::size_t>(j)], offline.mean()(j))
           << "seq " << p.seq << " joint " << j;
-    ASSERT_EQ(p.variance, offline.variance()) << "seq " << p.seq;
+    ASSERT_EQ(p.variances.size(), 35u) << "seq " << p.seq;
+    for (int j = 0; j < 35; ++j)
+      ASSERT_EQ(p.variances[static_cast<std::size_t>(j)], offline.joint_variance()(j))
+          << "seq " << p.seq << " joint " << j;
+    ASSERT_EQ(p.variance, offline.joint_variance()(0)) << "seq " << p.seq;
+    ASSERT_EQ(
+        p.status & pose_t::STATUS_LOW_CONFIDENCE,
+        offline.uncertainty() > loaded.uncertainty->low_confidence_sigma ? pose_t::STATUS_LOW_CONFIDENCE : 0)
+        << "seq " << p.seq;
     ASSERT_EQ(p.frame_class, offline.frame_class());
     ASSERT_EQ(p.window_class, offline.window_class());
     classes.insert(p.frame_class);

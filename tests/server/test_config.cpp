@@ -81,6 +81,23 @@ TEST(ServerConfig, ParsesEverySection) {
   EXPECT_NEAR(c.calibration.reference_ypr.at("left_forearm")[1], EIGEN_PI / 2, 1e-15);
 }
 
+TEST(ServerConfig, VarianceKeysAndTheirDefaults) {
+  const ServerConfig d = parse_server_config(kGood, "/t.yaml");
+  EXPECT_TRUE(d.output.variance);
+  EXPECT_TRUE(d.output.joint_variance);                     // per joint when the model has the factors
+  EXPECT_FALSE(d.output.low_confidence_sigma.has_value());  // the model's default
+  const ServerConfig c = parse_server_config(
+      replace(kGood, "rate_hz: 120", "rate_hz: 120, joint_variance: false, low_confidence_sigma: 0.05"),
+      "/t.yaml");
+  EXPECT_FALSE(c.output.joint_variance);
+  ASSERT_TRUE(c.output.low_confidence_sigma.has_value());
+  EXPECT_DOUBLE_EQ(*c.output.low_confidence_sigma, 0.05);
+  EXPECT_DOUBLE_EQ(
+      *parse_server_config(replace(kGood, "rate_hz: 120", "rate_hz: 120, low_confidence_sigma: 0"), "/t.yaml")
+           .output.low_confidence_sigma,
+      0.0);  // 0: never
+}
+
 TEST(ServerConfig, ErrorsNameTheKey) {
   const std::string g = kGood;
   struct Case {
@@ -127,6 +144,15 @@ TEST(ServerConfig, ErrorsNameTheKey) {
       {g + "on_replay_end: maybe\n",
        "on_replay_end: found the string 'maybe', expected exit or keep_running"},
       {g + "on_replay_ends: exit\n", "on_replay_ends: unknown key (did you mean 'on_replay_end'?"},
+      {replace(g, "rate_hz: 120", "rate_hz: 120, low_confidence_sigma: 3.5"),
+       "output.low_confidence_sigma: value 3.5 out of range"},
+      {replace(g, "rate_hz: 120", "rate_hz: 120, low_confidence_sigma: -0.1"),
+       "output.low_confidence_sigma: value -0.1 out of range"},
+      {replace(g, "rate_hz: 120", "rate_hz: 120, low_confidence_sigma: high"),
+       "output.low_confidence_sigma: found the string 'high', expected a number"},
+      {replace(g, "rate_hz: 120", "rate_hz: 120, low_confidence: 0.1"), "output.low_confidence: unknown key"},
+      {replace(g, "rate_hz: 120", "rate_hz: 120, joint_variance: sometimes"),
+       "output.joint_variance: found the string 'sometimes'"},
   };
   for (const auto& c : cases) {
     const std::string m = message_of(c.yaml);

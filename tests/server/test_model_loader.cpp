@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <unistd.h>
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -77,6 +78,51 @@ TEST_F(ModelLoader, VarianceSwitchReachesTheEstimator) {
     }
   }
   EXPECT_EQ(frames_with_variance, 60);
+}
+
+// A model with per-joint factors: pose_t's variance per joint, bit for bit the offline Estimator's
+// joint_variance(); output.joint_variance false: the one shared variance; the model's default
+// low-confidence threshold is handed over in ModelInfo.
+TEST_F(ModelLoader, PerJointVarianceEqualsTheOfflineEstimator) {
+  Model model = load_model(path_);
+  e2e::add_joint_uncertainty(model);
+  save_model(model, path_);
+  const auto est = server::load_model_estimator(path_, true);
+  ASSERT_EQ(est->info().variance_dim, 35);
+  EXPECT_EQ(est->info().low_confidence_sigma, model.uncertainty->low_confidence_sigma);
+  EXPECT_GT(est->info().low_confidence_sigma, 0.0);
+  EstimatorOptions on;
+  on.variance = true;
+  Estimator offline(load_model(path_), on);
+  server::PoseOutput out = est->make_output();
+  ASSERT_EQ(out.variance.size(), 35);
+  for (Eigen::Index k = 0; k < 60; ++k) {
+    const Eigen::VectorXd x = features(k * 5);
+    ASSERT_TRUE(est->update(x, out));
+    ASSERT_TRUE(offline.update(x));
+    ASSERT_EQ(out.mean, offline.mean()) << "frame " << k;
+    ASSERT_EQ(out.variance, offline.joint_variance()) << "frame " << k;
+    ASSERT_EQ(out.uncertainty, offline.uncertainty()) << "frame " << k;
+  }
+  est->set_joint_variance(false);
+  EXPECT_EQ(est->info().variance_dim, 1);
+  out = est->make_output();
+  const auto old = server::load_model_estimator(path_, true, false);
+  EXPECT_EQ(old->info().variance_dim, 1);
+  server::PoseOutput out_old = old->make_output();
+  Estimator shared(load_model(path_), [] {
+    EstimatorOptions o;
+    o.variance = true;
+    o.joint_variance = false;
+    return o;
+  }());
+  for (Eigen::Index k = 0; k < 10; ++k) {
+    const Eigen::VectorXd x = features(k * 5);
+    ASSERT_TRUE(old->update(x, out_old));
+    ASSERT_TRUE(shared.update(x));
+    ASSERT_EQ(out_old.variance(0), shared.variance()) << "frame " << k;
+    ASSERT_EQ(out_old.uncertainty, std::sqrt(shared.variance())) << "frame " << k;
+  }
 }
 
 TEST_F(ModelLoader, VarianceOffFromTheStart) {

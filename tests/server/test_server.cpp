@@ -20,8 +20,10 @@
 
 #include "imupose/core/error.hpp"
 #include "sensors/replay_source.hpp"
+#include "server/model_loader.hpp"
 #include "server/server.hpp"
 #include "support/fake_estimator.hpp"
+#include "support/test_model.hpp"
 
 namespace {
 
@@ -157,6 +159,67 @@ TEST_F(ServerLcm, PosesEqualOfflineEstimatorOnPublishedFrames) {
   EXPECT_EQ(got_.skeletons[0].representation, "pitch_roll");
   ASSERT_GE(got_.status.size(), 1u);
   EXPECT_EQ(got_.status[0].num_sensors, 1);
+}
+
+// STATUS_LOW_CONFIDENCE with a real model (per-joint factors, 35 joints): the first 150 frames replay the
+// model's own training orientations, the last 50 an orientation far from all of them (pitch 1.45 rad,
+// roll 2.8 rad on both sites). The model's default threshold flags exactly the far frames; a configured
+// 0 never flags; the shared variance (joint_variance: false) publishes one value and, without a
+// configured threshold, no flag.
+TEST_F(ServerLcm, LowConfidenceFlagsFramesFarFromTheTrainingData) {
+  const std::vector<Eigen::MatrixX3d> tracks = e2e::synthetic_tracks(400, 2);
+  e2e::TestModelSpec spec;
+  spec.sites = {"a", "b"};
+  spec.activities = 1;
+  spec.frames_per_activity = 200;
+  Model model = e2e::make_test_model(tracks, spec);
+  e2e::add_joint_uncertainty(model);
+  save_model(model, dir_ + "model.imp");
+  {
+    std::ofstream log(dir_ + "log.csv");
+    log << "utime,site,yaw,pitch,roll\n";
+    for (int i = 0; i < 200; ++i)
+      for (const char* site : {"b", "a"}) {  // b first: fresh when a triggers the frame
+        const Eigen::Vector3d ypr = i < 150
+                                        ? Eigen::Vector3d(tracks[site[0] == 'a' ? 0 : 1].row(i).transpose())
+                                        : Eigen::Vector3d(0.0, 1.45, 2.8);
+        log << 1'000'000 + 10'000 * i + (site[0] == 'a' ? 1000 : 0) << "," << site << "," << ypr.x() << ","
+            << ypr.y() << "," << ypr.z() << "\n";
+      }
+  }
+  auto run = [&](const std::string& output_extra) {
+    std::ofstream c(dir_ + "server.yaml");
+    c << "model: model.imp\nsites: [a, b]\nsensors:\n  - { type: replay, sites: [a, b], path: log.csv, "
+         "speed: 0 }\n"
+      << "output: { trigger: master, master_site: a" << output_extra << " }\n"
+      << "timeouts: { degraded_ms: 15, hold_ms: 100 }\n";
+    c.close();
+    got_.poses.clear();
+    ServerOptions o = options();
+    o.loader = [](const std::string& path) { return load_model_estimator(path); };
+    Server s(dir_ + "server.yaml", o);
+    s.open_sources();
+    pump(s, 10);
+    std::vector<int> flagged;
+    for (const auto& p : got_.poses)
+      flagged.push_back((p.status & imupose::pose_t::STATUS_LOW_CONFIDENCE) != 0 ? 1 : 0);
+    return flagged;
+  };
+  std::vector<int> flagged = run("");
+  ASSERT_EQ(flagged.size(), 200u);
+  for (std::size_t k = 0; k < flagged.size(); ++k) EXPECT_EQ(flagged[k], k >= 150 ? 1 : 0) << "frame " << k;
+  ASSERT_EQ(got_.poses[0].num_variance, 35);
+  // Every joint has its own variance: the factors differ between joints.
+  EXPECT_NE(got_.poses[0].variance[0], got_.poses[0].variance[1]);
+  flagged = run(", low_confidence_sigma: 0");
+  EXPECT_EQ(std::count(flagged.begin(), flagged.end(), 1), 0);
+  flagged = run(", joint_variance: false");
+  EXPECT_EQ(std::count(flagged.begin(), flagged.end(), 1), 0);
+  ASSERT_EQ(got_.poses.size(), 200u);
+  EXPECT_EQ(got_.poses[0].num_variance, 1);
+  // Constants are not part of LCM's fingerprint (the hash main had before the new bit): subscribers
+  // built before STATUS_LOW_CONFIDENCE still decode every pose.
+  EXPECT_EQ(static_cast<std::uint64_t>(imupose::pose_t::getHash()), 0xede2e83c765ba2adULL);
 }
 
 // latency.cpu_dma_latency_us: the PM QoS request (an s32 written to the device and held open) follows

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "imupose/learn/gp_training.hpp"
+#include "imupose/learn/joint_uncertainty_fit.hpp"
 #include "imupose/learn/svm_cross_validation.hpp"
 #include "imupose/model/model.hpp"
 #include "imupose/model/model_file.hpp"
@@ -97,6 +98,15 @@ inline Model make_test_model(const std::vector<Eigen::MatrixX3d>& tracks, const 
   }
   model.validate();
   return model;
+}
+
+/// Fits the per-joint uncertainty factors of `model`'s GPs (what posetrain stores), with each GP's rows
+/// cut into 5 contiguous blocks as the held-out "takes" (the test models have no takes).
+inline void add_joint_uncertainty(Model& model) {
+  std::vector<std::vector<int>> groups;
+  for (const GpModel& g : model.activities) groups.emplace_back(static_cast<std::size_t>(g.num_train()), 0);
+  model.uncertainty = fit_joint_uncertainty(model.activities, groups);
+  model.validate();
 }
 
 /// The benchmarks' model file at `path`: `activities` × M = `frames_per_activity` built by

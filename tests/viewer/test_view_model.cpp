@@ -60,6 +60,26 @@ TEST(ViewModel, PoseBecomesPositionsActivitiesAndSites) {
   EXPECT_EQ(j["points"][1]["parent"], 0);
 }
 
+// pose_t with one variance per joint (num_variance == num_joints): each joint's own variance moves the
+// points below it; the low-confidence bit is one of the snapshot's status flags.
+TEST(ViewModel, PerJointVarianceAndLowConfidence) {
+  ViewModel model;
+  MessageRouter router(model, {}, chain_figures());
+  const ViewerChannels ch;
+  send(router, ch.skeleton, skeleton_message(2), 100);
+  imupose::pose_t p = pose_message(3, {0.5 * M_PI, 0.0});
+  p.num_variance = 2;
+  p.variance = {0.04, 0.01};
+  p.status = imupose::pose_t::STATUS_LOW_CONFIDENCE;
+  send(router, ch.pose, p, 1000);
+  const Snapshot s = model.snapshot(1500);
+  ASSERT_EQ(s.point_sigma_m.size(), 3u);
+  EXPECT_NEAR(s.point_sigma_m[1], std::sqrt(0.04 * 1), 1e-12);
+  EXPECT_NEAR(s.point_sigma_m[2], std::sqrt(0.04 * 4 + 0.01 * 1), 1e-12);
+  const nlohmann::json j = nlohmann::json::parse(snapshot_json(s));
+  EXPECT_EQ(j["status"], nlohmann::json::array({"low_confidence"}));
+}
+
 TEST(ViewModel, DegradedSiteTurnsMissingWhenPosesStop) {
   ViewModel model(500'000);
   MessageRouter router(model, {}, chain_figures());

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,12 @@ struct OutputConfig {
   double rate_hz = 100.0;
   std::string master_site;  ///< kMaster: the site whose samples trigger frames
   bool variance = true;     ///< compute the predictive variance per frame (pose_t.variance)
+  /// pose_t.variance per joint (num_variance = num_joints) when the model has per-joint factors; false:
+  /// the one shared variance of models without them.
+  bool joint_variance = true;
+  /// STATUS_LOW_CONFIDENCE when the frame's RMS per-joint sigma (rad) exceeds this; unset: the model's
+  /// default (per-joint variance only); 0: never.
+  std::optional<double> low_confidence_sigma;
 };
 
 struct LcmConfig {

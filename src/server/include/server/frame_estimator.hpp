@@ -25,7 +25,10 @@ struct ModelInfo {
   FeatureRepresentation representation = FeatureRepresentation::kPitchRoll;
   Eigen::VectorXd roll_centres;  ///< per site (pitch_roll); empty: zeros
   int input_dim = 0;
-  int variance_dim = 1;              ///< 1 (shared by all joints) or joint count
+  int variance_dim = 1;  ///< 1 (shared by all joints) or joint count
+  /// The model's default low-confidence threshold (RMS per-joint sigma, rad; 0: none), applied when
+  /// the per-joint variance is published (variance_dim == joint count).
+  double low_confidence_sigma = 0.0;
   std::optional<BodySkeleton> body;  ///< the person's skeleton (skeleton_t), when the model has one
 };
 
@@ -33,6 +36,7 @@ struct ModelInfo {
 struct PoseOutput {
   Eigen::VectorXd mean;              ///< joint angles (rad)
   Eigen::VectorXd variance;          ///< variance_dim values
+  double uncertainty = 0.0;          ///< RMS over joints of the predictive sigma (rad), or sqrt(shared)
   Eigen::VectorXd activity_weights;  ///< lambda_n / w
   int frame_class = -1;
   int window_class = -1;
@@ -54,6 +58,9 @@ class FrameEstimator {
   /// Whether update() computes the variance now (what the last set_compute_variance() left in the
   /// estimator itself). Estimators without a variance: false.
   [[nodiscard]] virtual bool computes_variance() const noexcept { return false; }
+  /// Per-joint variance (config output.joint_variance) when the model has its factors; false: the shared
+  /// one. Called at start-up before make_output(): it sets info().variance_dim.
+  virtual void set_joint_variance(bool /*on*/) {}
   /// x: info().input_dim features. Returns false if the estimate failed (then `out` is unspecified).
   virtual bool update(const Eigen::Ref<const Eigen::VectorXd>& x, PoseOutput& out) noexcept = 0;
 

@@ -10,7 +10,9 @@ namespace imupose::server {
 /// corrupt, or not usable by the daemon.
 /// `variance`: compute the blended predictive variance per frame (pose_t.variance; O(M^2) per active GP
 /// against O(M d + M D) for the mean). The daemon's default is on.
-std::unique_ptr<FrameEstimator> load_model_estimator(const std::string& path, bool variance);
+/// `joint_variance`: one variance per joint when the model has per-joint factors (else the shared one).
+std::unique_ptr<FrameEstimator> load_model_estimator(const std::string& path, bool variance,
+                                                     bool joint_variance = true);
 inline std::unique_ptr<FrameEstimator> load_model_estimator(const std::string& path) {
   return load_model_estimator(path, true);
 }

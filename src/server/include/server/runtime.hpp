@@ -41,6 +41,8 @@ struct Runtime {
   Eigen::Matrix3Xd corrected;
   Eigen::VectorXd x;
   PoseOutput out;
+  /// STATUS_LOW_CONFIDENCE above this RMS per-joint sigma (rad); 0: never. Config, else the model's.
+  double low_confidence_sigma = 0.0;
   std::vector<SiteSample> samples;
   PollSet poll_set;
   std::vector<char> slot_ready;  ///< per slot: poll() reported its fd (or it has none): read it this round
