@@ -202,6 +202,18 @@ void classification_and_combined(const Dataset& d, const std::vector<std::string
     if (r.trace) comb.traces.push_back(std::move(*r.trace));
 }
 
+CalibrationResult calibration(const Dataset& d, const std::vector<ActivityFoldResult>& res) {
+  const auto& variants = uncertainty_variants();
+  std::vector<CoverageAccumulator> all(variants.size(), CoverageAccumulator(d.chain_names.size()));
+  for (const auto& r : res)
+    for (std::size_t v = 0; v < r.calibration.size() && v < all.size(); ++v) all[v].merge(r.calibration[v]);
+  CalibrationResult c;
+  for (std::size_t v = 0; v < variants.size(); ++v)
+    c.variants.push_back(all[v].summary(variants[v].name, variants[v].description, d.chain_names));
+  c.chosen = kProductUncertaintyVariant;
+  return c;
+}
+
 }  // namespace
 
 ActivityResult run_activity_experiment(const StudyInputs& in, const StudyOptions& o, ProgressLog& log) {
@@ -232,6 +244,7 @@ ActivityResult run_activity_experiment(const StudyInputs& in, const StudyOptions
   r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   r.known = known_activity(bd, actors, folds, res);
   classification_and_combined(bd, actors, folds, res, r.classification, r.combined);
+  r.calibration = calibration(bd, res);
   log("  3.2-3.4 done in " + std::to_string(r.seconds) + " s");
   return r;
 }

@@ -1,6 +1,8 @@
 #include "activity_fold.hpp"
 
 #include "imupose/core/angles.hpp"
+#include "imupose/learn/estimator.hpp"
+#include "imupose/learn/joint_uncertainty_fit.hpp"
 #include "imupose/learn/svm_cross_validation.hpp"
 
 #include <algorithm>
@@ -53,6 +55,7 @@ FoldTakes split_takes(const Dataset& d, const std::string& actor, int k,
 struct ActivityGps {
   std::vector<std::optional<GpModel>> gp;
   std::vector<Eigen::MatrixXd> own_pred;  // GP on the activity's held-out take (empty without one)
+  std::vector<std::vector<int>> groups;   // the training take of every GP training row
 };
 
 ActivityGps fit_activities(const Dataset& d, const FoldTakes& f, const std::vector<int>& cols,
@@ -61,6 +64,7 @@ ActivityGps fit_activities(const Dataset& d, const FoldTakes& f, const std::vect
   ActivityGps g;
   g.gp.resize(acts.size());
   g.own_pred.resize(acts.size());
+  g.groups.resize(acts.size());
   for (std::size_t a = 0; a < acts.size(); ++a) {
     if (f.train[a].empty()) continue;
     const TrainSet tr = gather_frames(d, f.train[a], cols, o.max_train_frames);
@@ -71,6 +75,7 @@ ActivityGps fit_activities(const Dataset& d, const FoldTakes& f, const std::vect
     MethodFits fits = fit_methods(acts[a], tr, tests, o, has_own);
     known[a].add_fit(fits.gp_seconds, fits.train_frames);
     g.gp[a] = std::move(fits.gp);
+    g.groups[a] = tr.groups;
     if (!has_own) continue;
     const Take& t = d.takes[at(f.test[a])];
     for (int m = 0; m < kMethods; ++m) known[a].add_errors(static_cast<Method>(m), fits.pred[m][0], t.y, d);
@@ -195,6 +200,34 @@ void score_sequence(const Dataset& d, const Sequence& s, const EstimatorRun& e, 
   for (int c = 0; c < nch; ++c) r.window_chains[at(c)].add(Eigen::VectorXd(ce.col(c)));
 }
 
+// The predictive uncertainty of the window blend on the held-out sequence, per uncertainty variant:
+// the per-joint factors are fitted on the fold's training takes only (leave-one-take-out among them),
+// never on the held-out takes they are scored on.
+void score_calibration(const Dataset& d, const Sequence& s, const ActivityGps& g, Model model,
+                       ActivityFoldResult& r) {
+  const auto& variants = uncertainty_variants();
+  r.calibration.assign(variants.size(), CoverageAccumulator(d.chain_names.size()));
+  Eigen::VectorXd shared(1);
+  for (std::size_t v = 0; v < variants.size(); ++v) {
+    const UncertaintyVariant& var = variants[v];
+    model.uncertainty.reset();
+    if (var.per_joint) model.uncertainty = fit_joint_uncertainty(model.activities, g.groups, var.fit);
+    EstimatorOptions eo;
+    eo.variance = true;
+    eo.joint_variance = var.per_joint;
+    eo.joint_blend = var.blend;
+    Estimator est(model, eo);
+    for (Eigen::Index i = 0; i < s.x.rows(); ++i) {
+      if (!est.update(s.x.row(i).transpose()))
+        throw InvalidArgument("calibration: the Estimator rejected frame " + std::to_string(i));
+      shared(0) = est.variance();
+      r.calibration[v].add_frame(est.mean(), s.y.row(i).transpose(),
+                                 est.has_joint_variance() ? est.joint_variance() : shared, d.dof_chain,
+                                 model.uncertainty ? model.uncertainty->low_confidence_sigma : 0.0);
+    }
+  }
+}
+
 // The plots' sequence, and Fig. 4: the first activity's held-out take, the 3 dofs that move most in it.
 SequenceTrace make_trace(const Dataset& d, const std::string& actor, const FoldTakes& f, const ActivityGps& g,
                          const Sequence& s, const EstimatorRun& e) {
@@ -263,6 +296,7 @@ ActivityFoldResult run_activity_fold(const Dataset& d, const std::string& actor,
   if (s.truth.empty() || !model) return r;
   const EstimatorRun e = run_estimator(*model, s.x);
   score_sequence(d, s, e, r);
+  score_calibration(d, s, g, *model, r);
   if (want_trace) r.trace = make_trace(d, actor, f, g, s, e);
   return r;
 }

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "dataset/dataset.hpp"
+#include "eval/calibration.hpp"
 #include "eval/combined_sequence.hpp"
 #include "eval/error_cell.hpp"
 #include "eval/metrics.hpp"
@@ -36,6 +37,8 @@ struct ActivityFoldResult {
   Stats lag_frames;                  ///< per switch: frames until the window argmax is right
   double svm_cv_accuracy = kNan, svm_seconds = 0;
   std::optional<SequenceTrace> trace;  ///< with want_trace
+  /// Per uncertainty_variants() entry: coverage of the combined sequence's window blend.
+  std::vector<CoverageAccumulator> calibration;
 };
 
 ActivityFoldResult run_activity_fold(const dataset::Dataset& d, const std::string& actor, int k,

@@ -306,6 +306,55 @@ std::string chronological_tables(const StudyResult& s) {
 
 }  // namespace
 
+std::string calibration(const StudyResult& s) {
+  const CalibrationResult& c = *s.calibration;
+  std::ostringstream md;
+  md << "## Predictive uncertainty (calibration on held-out takes)\n\n"
+     << "The combined sequences of 3.4 (window blend, Eq. 7) with the predictive variance on: per joint "
+     << "value, is the true angle within 1σ / 2σ of the estimate (a calibrated Gaussian: 68.3 % / 95.4 %)? "
+     << "Errors wrapped as in Eq. 8. Per-joint factors are fitted on each fold's training takes only "
+     << "(closed-form signal scale c_j, and a calibration b_j on leave-one-take-out residuals among the "
+     << "training takes). ρ frames = Spearman rank correlation between a frame's RMS σ over the joints "
+     << "and its Eq. 8 error; ρ joint values = between σ_j and |error_j| over all joint values (does σ "
+     << "say which joint is uncertain?). Flagged: frames whose RMS σ exceeds the model's low-confidence "
+        "default (the 99th "
+     << "percentile of the training frames' leave-one-take-out RMS σ), as poseserver sets "
+     << "STATUS_LOW_CONFIDENCE. Published by poseserver: **" << c.chosen << "**.\n\n";
+  std::vector<std::string> head{"σ",
+                                "within 1σ",
+                                "within 2σ",
+                                "ρ frames",
+                                "ρ joint values",
+                                "mean σ [°]",
+                                "flagged low confidence: frames, error [°] (others [°])"};
+  for (const auto& ch : s.dataset.chains) head.push_back(ch + " 1σ / 2σ");
+  std::vector<rp::Align> al{rp::Align::kLeft};
+  for (std::size_t k = 1; k < head.size(); ++k) al.push_back(rp::Align::kRight);
+  rp::MarkdownTable t(head, al);
+  for (const CalibrationVariant& v : c.variants) {
+    std::vector<std::string> row{(v.name == c.chosen ? "**" + v.name + "**" : v.name) + ": " + v.description,
+                                 rp::fmt_percent(v.overall.within_1sigma),
+                                 rp::fmt_percent(v.overall.within_2sigma),
+                                 rp::fmt(v.spearman_frames, 3),
+                                 rp::fmt(v.spearman_values, 3),
+                                 rp::fmt(v.mean_sigma_deg, 2),
+                                 std::isfinite(v.flagged_fraction)
+                                     ? rp::fmt_percent(v.flagged_fraction) + ", " +
+                                           rp::fmt(v.flagged_error_deg, 2) + " (" +
+                                           rp::fmt(v.unflagged_error_deg, 2) + ")"
+                                     : "–"};
+    for (const auto& ch : s.dataset.chains) {
+      const auto it = v.per_chain.find(ch);
+      row.push_back(it == v.per_chain.end() ? "–"
+                                            : rp::fmt_percent(it->second.within_1sigma) + " / " +
+                                                  rp::fmt_percent(it->second.within_2sigma));
+    }
+    t.add_row(row);
+  }
+  md << t.str() << "\n![reliability diagram](calibration.svg)\n\n";
+  return md.str();
+}
+
 std::string chronological(const StudyResult& s) {
   const ChronologicalResult& c = *s.chronological;
   std::ostringstream md;

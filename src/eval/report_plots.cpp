@@ -9,6 +9,32 @@ namespace imupose::eval::report_sections {
 
 namespace rp = imupose::report;
 
+std::string plot_calibration(const CalibrationResult& c) {
+  if (c.variants.empty()) return {};
+  rp::LinePlot p;
+  p.title = "Predictive uncertainty on held-out takes: observed vs nominal coverage (window blend)";
+  p.x = rp::Axis("nominal coverage of ±q·σ", "%", 0.0, 100.0);
+  p.y = rp::Axis("observed: joint values within ±q·σ", "%", 0.0, 100.0);
+  rp::Series diagonal{"calibrated", {0.0, 100.0}, {0.0, 100.0}, "#999999", true, false, 1.0, {}};
+  p.series.push_back(diagonal);
+  for (const CalibrationVariant& v : c.variants) {
+    rp::Series s{v.name + (v.name == c.chosen ? " (published)" : ""),
+                 {},
+                 {},
+                 "",
+                 false,
+                 true,
+                 v.name == c.chosen ? 2.4 : 1.4,
+                 {}};
+    for (std::size_t k = 0; k < v.nominal.size() && k < v.observed.size(); ++k) {
+      s.x.push_back(100.0 * v.nominal[k]);
+      s.y.push_back(100.0 * v.observed[k]);
+    }
+    p.series.push_back(s);
+  }
+  return rp::render_line_plot(p, {760, 560});
+}
+
 std::string plot_known_activity(const KnownActivityResult& k) {
   rp::BarPlot b;
   b.title = "Known activity: GP error per activity and actor (mean ± s.d. over frames)";

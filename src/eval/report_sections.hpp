@@ -20,6 +20,7 @@ std::string combined(const StudyResult& s);
 std::string sensors(const StudyResult& s);
 std::string training_size(const StudyResult& s);
 std::string chronological(const StudyResult& s);
+std::string calibration(const StudyResult& s);
 
 // SVG plots; empty when the result holds nothing to plot.
 std::string plot_known_activity(const KnownActivityResult& k);
@@ -31,6 +32,9 @@ std::string plot_traces(const CombinedResult& c);
 /// side views; empty without snapshots.
 std::string plot_skeletons(const CombinedResult& c);
 std::string plot_sensors(const std::vector<SensorCountRow>& rows);
+/// Reliability diagram: observed vs nominal coverage of the central Gaussian interval, one line per
+/// uncertainty variant, the diagonal = calibrated.
+std::string plot_calibration(const CalibrationResult& c);
 std::string plot_training_size(const std::vector<TrainingSizeRow>& rows);
 
 }  // namespace imupose::eval::report_sections

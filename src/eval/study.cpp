@@ -148,6 +148,7 @@ void to_json(json& j, const StudyResult& r) {
   put(j, "known_activity", r.known_activity);
   put(j, "classification", r.classification);
   put(j, "combined", r.combined);
+  put(j, "calibration", r.calibration);
   put(j, "sensors", r.sensors);
   put(j, "training_size", r.training_size);
   put(j, "chronological", r.chronological);
@@ -161,6 +162,7 @@ void from_json(const json& j, StudyResult& r) {
   get(j, "known_activity", r.known_activity);
   get(j, "classification", r.classification);
   get(j, "combined", r.combined);
+  get(j, "calibration", r.calibration);
   get(j, "sensors", r.sensors);
   get(j, "training_size", r.training_size);
   get(j, "chronological", r.chronological);
@@ -212,6 +214,7 @@ StudyResult run_study(const StudyInputs& in, const StudyOptions& options) {
     r.known_activity = std::move(a.known);
     r.classification = std::move(a.classification);
     r.combined = std::move(a.combined);
+    r.calibration = std::move(a.calibration);
   }
   if (wants("sensors"))
     r.sensors = timed(r.timing.sensors_seconds, [&] { return run_sensor_count_experiment(in, o, log); });

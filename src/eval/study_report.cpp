@@ -17,6 +17,7 @@ std::string study_markdown(const StudyResult& s) {
   // Experiments not run (poseeval --sections) are absent from the result and from the report.
   if (s.known_activity && s.classification && s.combined)
     md << sec::known_activity(s) << sec::classification(s) << sec::combined(s);
+  if (s.calibration && !s.calibration->variants.empty()) md << sec::calibration(s);
   if (s.sensors) md << sec::sensors(s);
   if (s.training_size) md << sec::training_size(s);
   if (s.chronological) md << sec::chronological(s);
@@ -38,6 +39,7 @@ std::vector<ReportFile> study_report_files(const StudyResult& s, bool with_json)
     put("traces.svg", sec::plot_traces(*s.combined));
     put("skeletons.svg", sec::plot_skeletons(*s.combined));
   }
+  if (s.calibration) put("calibration.svg", sec::plot_calibration(*s.calibration));
   if (s.sensors) put("sensors.svg", sec::plot_sensors(*s.sensors));
   if (s.training_size) put("training_size.svg", sec::plot_training_size(*s.training_size));
   put("report.md", study_markdown(s));

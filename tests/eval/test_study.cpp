@@ -237,6 +237,22 @@ TEST(Study, SyntheticEndToEnd) {
     EXPECT_EQ(row.errors.gp->frames, frames);
   }
 
+  // Calibration of the window blend's uncertainty: every variant counted every joint value of every
+  // held-out frame; the product's variant is named and its coverages are fractions.
+  ASSERT_TRUE(r.calibration);
+  ASSERT_EQ(r.calibration->variants.size(), ev::uncertainty_variants().size());
+  EXPECT_EQ(r.calibration->variants.front().name, "shared");
+  EXPECT_EQ(r.calibration->chosen, ev::kProductUncertaintyVariant);
+  for (const auto& v : r.calibration->variants) {
+    EXPECT_EQ(v.frames, overall.gp->frames) << v.name;
+    EXPECT_EQ(v.overall.values, 35u * overall.gp->frames) << v.name;
+    EXPECT_GT(v.overall.within_2sigma, v.overall.within_1sigma) << v.name;
+    EXPECT_GT(v.overall.within_1sigma, 0.0) << v.name;
+    EXPECT_EQ(v.per_chain.size(), d.chain_names.size()) << v.name;
+    EXPECT_EQ(v.observed.size(), ev::reliability_levels().size()) << v.name;
+    EXPECT_TRUE(std::isfinite(v.spearman_frames)) << v.name;
+  }
+
   // report.json is the typed result's JSON form: reading it back renders the same report.
   const nlohmann::json j = r;
   const auto back = j.get<ev::StudyResult>();
@@ -248,6 +264,9 @@ TEST(Study, SyntheticEndToEnd) {
   EXPECT_GE(files.size(), 8u);
   EXPECT_NE(std::find_if(files.begin(), files.end(),
                          [](const std::string& f) { return f.find("skeletons.svg") != std::string::npos; }),
+            files.end());
+  EXPECT_NE(std::find_if(files.begin(), files.end(),
+                         [](const std::string& f) { return f.find("calibration.svg") != std::string::npos; }),
             files.end());
   for (const auto& f : files) {
     std::ifstream file(f);
@@ -267,6 +286,8 @@ TEST(Study, SyntheticEndToEnd) {
       EXPECT_NE(text.find(" walk |"), std::string::npos);
       EXPECT_NE(text.find("joints window [cm]"), std::string::npos);
       EXPECT_NE(text.find("](skeletons.svg)"), std::string::npos);
+      EXPECT_NE(text.find("## Predictive uncertainty"), std::string::npos);
+      EXPECT_NE(text.find("](calibration.svg)"), std::string::npos);
     }
   }
   std::filesystem::remove_all(dir);

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "eval/calibration.hpp"
 #include "eval/combined_sequence.hpp"
 #include "eval/study_options.hpp"
 #include "eval/summaries.hpp"
@@ -56,7 +57,8 @@ struct ActivityResult {
   KnownActivityResult known;
   ClassificationResult classification;
   CombinedResult combined;
-  double seconds = kNan;  ///< wall time of the folds
+  CalibrationResult calibration;  ///< predictive uncertainty of the combined sequences' window blend
+  double seconds = kNan;          ///< wall time of the folds
 };
 
 ActivityResult run_activity_experiment(const StudyInputs& in, const StudyOptions& o, ProgressLog& log);

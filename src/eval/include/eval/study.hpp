@@ -86,6 +86,7 @@ struct StudyResult {
   std::optional<KnownActivityResult> known_activity;
   std::optional<ClassificationResult> classification;
   std::optional<CombinedResult> combined;
+  std::optional<CalibrationResult> calibration;  ///< predictive uncertainty (activity section)
   std::optional<std::vector<SensorCountRow>> sensors;
   std::optional<std::vector<TrainingSizeRow>> training_size;
   std::optional<ChronologicalResult> chronological;
