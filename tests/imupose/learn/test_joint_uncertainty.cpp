@@ -2,10 +2,11 @@
 // Estimator: signal scales of outputs with known amplitudes, the block leave-one-out formula against
 // an explicit refit at fixed θ, the coverage calibration on Gaussian samples, the low-confidence
 // quantile, and the mixture / weighted blends of two activities against hand computation.
+#include "support/alloc_counter.hpp"  // first: replaces operator new, enables Eigen's malloc check
+
 #include "imupose/learn/estimator.hpp"
 #include "imupose/learn/gp_training.hpp"
 #include "imupose/learn/joint_uncertainty_fit.hpp"
-#include "support/alloc_counter.hpp"  // first: replaces operator new, enables Eigen's malloc check
 
 #include <gtest/gtest.h>
 
