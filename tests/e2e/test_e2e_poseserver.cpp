@@ -23,6 +23,7 @@
 #include "imupose/motion/kinematics.hpp"
 #include "imupose/motion/sensor_features.hpp"
 #include "imupose/motion/virtual_sensor.hpp"
+#include "imupose/pose_t.hpp"
 #include "support/e2e_util.hpp"
 #include "support/fake_estimator.hpp"
 #include "support/test_model.hpp"

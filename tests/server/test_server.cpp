@@ -217,9 +217,10 @@ TEST_F(ServerLcm, LowConfidenceFlagsFramesFarFromTheTrainingData) {
   EXPECT_EQ(std::count(flagged.begin(), flagged.end(), 1), 0);
   ASSERT_EQ(got_.poses.size(), 200u);
   EXPECT_EQ(got_.poses[0].num_variance, 1);
-  // Constants are not part of LCM's fingerprint (the hash main had before the new bit): subscribers
-  // built before STATUS_LOW_CONFIDENCE still decode every pose.
-  EXPECT_EQ(static_cast<std::uint64_t>(imupose::pose_t::getHash()), 0xede2e83c765ba2adULL);
+  // Constants are not part of LCM's fingerprint: the type hash lcm-gen wrote before the new bit
+  // (0xede2e83c765ba2ad), rotated left by one as LCM's getHash() does, so subscribers built before
+  // STATUS_LOW_CONFIDENCE still decode every pose.
+  EXPECT_EQ(static_cast<std::uint64_t>(imupose::pose_t::getHash()), 0xdbc5d078ecb7455bULL);
 }
 
 // latency.cpu_dma_latency_us: the PM QoS request (an s32 written to the device and held open) follows
