@@ -209,11 +209,6 @@ TEST(ModelFileUncertainty, CorruptUncertaintySectionsAreFormatErrors) {
   const auto variants = corrupt_uncertainty_files(good);
   testing::expect_corrupt_files_rejected(variants, {"(uncertainty)", "inconsistent contents"});
   EXPECT_EQ(variants.size(), 8U);
-  // The valid file the corrupt ones derive from seeds the fuzzer with a kind-6 section.
-  if (const char* dir = std::getenv("IMUPOSE_WRITE_MODEL_CORPUS"); dir != nullptr) {
-    std::ofstream out(std::filesystem::path(dir) / "uncertainty_valid.imp", std::ios::binary);
-    out.write(reinterpret_cast<const char*>(good.data()), static_cast<std::streamsize>(good.size()));
-  }
 }
 
 }  // namespace
