@@ -14,9 +14,15 @@ set(CMAKE_CXX_COMPILER aarch64-linux-gnu-g++)
 set(ENV{PKG_CONFIG_LIBDIR} "/usr/lib/aarch64-linux-gnu/pkgconfig:/usr/share/pkgconfig")
 set(ENV{PKG_CONFIG_PATH} "")
 
+# The emulated programs load the multiarch arm64 glibc (libc6:arm64, which the :arm64 libraries pull
+# in) with its own loader: `-L /`. Not the cross compiler's copy in /usr/aarch64-linux-gnu
+# (libc6-arm64-cross): with that prefix qemu takes the cross package's ld-linux-aarch64.so.1 while the
+# loader finds libc.so.6 in /lib/aarch64-linux-gnu, and a loader and a libc of two glibc builds
+# (Debian updates libc6 before the cross package) disagree on their private data: the first
+# pthread_create spins forever, so every program that starts a thread (LCM, spdlog, the daemon) hangs.
 find_program(IMUPOSE_QEMU_AARCH64 NAMES qemu-aarch64 qemu-aarch64-static)
 if(IMUPOSE_QEMU_AARCH64)
-  set(CMAKE_CROSSCOMPILING_EMULATOR "${IMUPOSE_QEMU_AARCH64};-L;/usr/aarch64-linux-gnu")
+  set(CMAKE_CROSSCOMPILING_EMULATOR "${IMUPOSE_QEMU_AARCH64};-L;/")
 endif()
 
 # Debian package architecture of what this build produces (cmake/ImuposePackaging.cmake).
