@@ -14,7 +14,9 @@ add_dependencies(test_e2e_poseserver poseserver_fake poseserver posesub)
 add_test(NAME e2e_poseserver
          COMMAND "${PROJECT_SOURCE_DIR}/scripts/netns-run" ${CMAKE_CROSSCOMPILING_EMULATOR}
                  "$<TARGET_FILE:test_e2e_poseserver>")
-set_tests_properties(e2e_poseserver PROPERTIES LABELS "e2e" ENVIRONMENT "IMUPOSE_DATA_ROOT=${IMUPOSE_DATA_ROOT}" TIMEOUT 300)
+imupose_scaled_timeout(e2e_poseserver_timeout 300)
+set_tests_properties(e2e_poseserver PROPERTIES LABELS "e2e" ENVIRONMENT "IMUPOSE_DATA_ROOT=${IMUPOSE_DATA_ROOT}"
+                                               TIMEOUT ${e2e_poseserver_timeout})
 
 # poseserver's CLI and daemon linked with the fake hidapi, driven by a scripted hub.
 add_executable(poseserver_hid_fake poseserver_hid_fake.cpp)
@@ -32,7 +34,8 @@ imupose_test_target(test_e2e_hid)
 add_dependencies(test_e2e_hid poseserver_hid_fake poseserver posepredict imupose_fake_hidapi_preload)
 add_test(NAME e2e_hid COMMAND "${PROJECT_SOURCE_DIR}/scripts/netns-run" ${CMAKE_CROSSCOMPILING_EMULATOR}
                                "$<TARGET_FILE:test_e2e_hid>")
-set_tests_properties(e2e_hid PROPERTIES LABELS "e2e" TIMEOUT 90)
+imupose_scaled_timeout(e2e_hid_timeout 90)
+set_tests_properties(e2e_hid PROPERTIES LABELS "e2e" TIMEOUT ${e2e_hid_timeout})
 
 # A synthetic model file writer for soak tests (scripts/soak-test) and demos without a trained model.
 add_executable(imupose_make_test_model make_test_model.cpp)

@@ -30,9 +30,11 @@
 #include "imupose/learn/estimator.hpp"
 #include "imupose/sensors/hub_report.hpp"
 #include "io/csv_table.hpp"
+#include "support/emulator.hpp"
 #include "support/hid_daemon_support.hpp"
 #include "support/hid_sensor_examples.hpp"
 #include "support/test_model.hpp"
+#include "support/time_scale.hpp"
 
 #ifndef POSESERVER_HID_FAKE
 #error "POSESERVER_HID_FAKE (path of the poseserver_hid_fake executable) must be defined"
@@ -119,8 +121,7 @@ class HidEndToEnd : public ::testing::Test {
     if (child == 0) {
       setenv("IMUPOSE_FAKE_HID_SCRIPT", (dir_ + "hid.script").c_str(), 1);
       const std::string cfg = dir_ + "server.yaml";
-      execl(POSESERVER_HID_FAKE, POSESERVER_HID_FAKE, "--config", cfg.c_str(), static_cast<char*>(nullptr));
-      _exit(127);
+      test::exec_built({POSESERVER_HID_FAKE, "--config", cfg});
     }
     collect_then_stop(lcm, child, static_cast<std::size_t>(kReports));
   }
@@ -129,14 +130,15 @@ class HidEndToEnd : public ::testing::Test {
   /// first: a bounded wait for the scripted stream, not a timing assertion), then SIGTERMs it: exit 0.
   void collect_then_stop(lcm::LCM& lcm, pid_t child, std::size_t want) {
     auto last = std::chrono::steady_clock::now();
-    const auto deadline = last + std::chrono::seconds(30);
+    const auto deadline = last + std::chrono::duration<double>(test::scaled_seconds(30.0));
+    const auto silence = std::chrono::duration<double>(test::scaled_seconds(1.0));
     std::size_t seen = 0;
     while (got_.poses.size() < want && std::chrono::steady_clock::now() < deadline) {
       lcm.handleTimeout(100);
       if (got_.poses.size() != seen) {
         seen = got_.poses.size();
         last = std::chrono::steady_clock::now();
-      } else if (seen > 0 && std::chrono::steady_clock::now() - last > std::chrono::seconds(1)) {
+      } else if (seen > 0 && std::chrono::steady_clock::now() - last > silence) {
         break;
       }
       int status = 0;
@@ -313,15 +315,13 @@ class HidSensorKindsEndToEnd : public HidEndToEnd {
     const pid_t child = fork();
     if (child != 0) return child;
     setenv("IMUPOSE_FAKE_HID_SCRIPT", (dir_ + "hid.script").c_str(), 1);
-    setenv("LD_PRELOAD", FAKE_HIDAPI_PRELOAD, 1);
+    test::set_preload(FAKE_HIDAPI_PRELOAD);
     if (!stdout_file.empty()) {
       if (freopen(stdout_file.c_str(), "w", stdout) == nullptr) _exit(126);
     }
-    std::vector<char*> argv{const_cast<char*>(POSESERVER)};
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(POSESERVER, argv.data());
-    _exit(127);
+    std::vector<std::string> argv{POSESERVER};
+    argv.insert(argv.end(), args.begin(), args.end());
+    test::exec_built(argv);
   }
 
   static std::string slurp(const std::string& file) {
@@ -391,6 +391,9 @@ TEST_F(HidSensorKindsEndToEnd, ProductionPoseserverListsAndRunsEveryKindLikePose
   // Decoded angles: the master site's frame k is its report (kSensorReports - poses + k); the others
   // are within a few reports of it (independent pacing), each to its wire format's resolution.
   const std::size_t offset = static_cast<std::size_t>(kSensorReports) - got_.poses.size();
+  // Each device's pacing starts when the daemon opens it, so the others lead or lag the master by the
+  // reports paced while the daemon opened the rest: 8 at native speed, more under emulation.
+  const int drift = static_cast<int>(8.0 * test::time_scale());
   for (std::size_t k = 0; k < got_.frames.size(); ++k) {
     ASSERT_EQ(got_.poses[k].seq, static_cast<std::int64_t>(k))
         << "a pose was lost: the window state would differ";
@@ -399,7 +402,7 @@ TEST_F(HidSensorKindsEndToEnd, ProductionPoseserverListsAndRunsEveryKindLikePose
     for (int s = 0; s < sites; ++s) {
       double best = 1e9;
       const int centre = static_cast<int>(k + offset);
-      for (int i = std::max(0, centre - 8); i <= std::min(kSensorReports - 1, centre + 8); ++i)
+      for (int i = std::max(0, centre - drift); i <= std::min(kSensorReports - 1, centre + drift); ++i)
         best = std::min(best, (ypr.col(s) - test_motion(s, i)).cwiseAbs().maxCoeff());
       ASSERT_LT(best, kinds[static_cast<std::size_t>(s)].tolerance)
           << kinds[static_cast<std::size_t>(s)].name << " frame " << k;
@@ -421,8 +424,8 @@ TEST_F(HidSensorKindsEndToEnd, ProductionPoseserverListsAndRunsEveryKindLikePose
     rows.push_back(std::move(row));
   }
   io::write_csv_atomic(dir_ + "frames.csv", header, rows);
-  const std::string cmd = std::string(POSEPREDICT) + " --model " + dir_ + "model.imp --csv " + dir_ +
-                          "frames.csv --out " + dir_ + "predicted.csv --variance";
+  const std::string cmd = test::through_emulator(POSEPREDICT) + " --model " + dir_ + "model.imp --csv " +
+                          dir_ + "frames.csv --out " + dir_ + "predicted.csv --variance";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   const io::CsvTable predicted = io::read_csv(dir_ + "predicted.csv");
   ASSERT_EQ(predicted.rows.size(), got_.poses.size());

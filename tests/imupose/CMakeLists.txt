@@ -6,7 +6,8 @@ set(imupose_header_tests
   learn/test_gp_likelihood learn/test_gp_model learn/test_gp_training learn/test_hmm_filter
   learn/test_se_kernel learn/test_smo_solver learn/test_svm_cross_validation learn/test_svm_model
   learn/test_svm_training
-  learn/detail/test_kernel_exp learn/detail/test_lower_solve learn/detail/test_squared_distances
+  learn/detail/test_cpu_dispatch learn/detail/test_kernel_exp learn/detail/test_lower_solve
+  learn/detail/test_squared_distances
   model/test_binary_io model/test_model_file model/test_model_file_body model/test_model_file_sections
   motion/test_body_model motion/test_body_skeleton motion/test_bvh motion/test_kinematics motion/test_motion_cleanup
   motion/test_pose_error motion/test_sensor_features motion/test_sensor_noise motion/test_time_alignment

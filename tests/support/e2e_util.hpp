@@ -23,6 +23,7 @@
 
 #include "imupose/sensors/rvc_parser.hpp"
 #include "support/emulator.hpp"
+#include "support/time_scale.hpp"
 
 namespace imupose::e2e {
 
@@ -33,11 +34,13 @@ inline std::string read_file(const std::string& path) {
   return ss.str();
 }
 
-/// Polls `pred` every 10 ms up to `limit_s` (a bound against hangs; tests assert on the outcome only).
+/// Polls `pred` every 10 ms up to `limit_s` at native speed, scaled by test::time_scale() (a bound
+/// against hangs; tests assert on the outcome only).
 inline bool wait_for(const std::function<bool()>& pred, double limit_s = 20.0) {
+  const double bound_s = test::scaled_seconds(limit_s);
   const auto t0 = std::chrono::steady_clock::now();
   while (!pred()) {
-    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > limit_s) return false;
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > bound_s) return false;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   return true;
@@ -63,13 +66,7 @@ class Child {
       sigset_t none;
       sigemptyset(&none);
       sigprocmask(SIG_SETMASK, &none, nullptr);
-      std::vector<std::string> words = test::emulator_words();  // cross builds: arm64 children
-      words.insert(words.end(), argv.begin(), argv.end());
-      std::vector<char*> args;
-      for (const auto& a : words) args.push_back(const_cast<char*>(a.c_str()));
-      args.push_back(nullptr);
-      execv(args[0], args.data());
-      _exit(127);
+      test::exec_built(argv);  // cross builds: arm64 children run through the emulator
     }
   }
   ~Child() {
@@ -81,7 +78,8 @@ class Child {
   Child(const Child&) = delete;
   Child& operator=(const Child&) = delete;
   void signal(int sig) const { kill(pid_, sig); }
-  /// Waits up to limit_s for exit; returns the exit code, or -1 (still running, killed), or 128+signal.
+  /// Waits up to limit_s (scaled, as wait_for) for exit; returns the exit code, or -1 (still running,
+  /// killed), or 128+signal.
   int wait(double limit_s = 10.0) {
     int status = 0;
     const bool ok = wait_for([&] { return waitpid(pid_, &status, WNOHANG) == pid_; }, limit_s);

@@ -1,6 +1,8 @@
 // Runs a tool as a user does, with a deadline: its exit code and what it printed (stdout and stderr
 // together). A tool still running at the deadline is killed and reported as timed out, so a test of
-// "fails at once" cannot hang, and does not depend on how fast the machine is.
+// "fails at once" cannot hang, and does not depend on how fast the machine is. In a cross build the
+// tool runs through the emulator, and the deadline (sized for native speed) is scaled by
+// test::time_scale().
 #pragma once
 
 #include <fcntl.h>
@@ -12,6 +14,9 @@
 #include <chrono>
 #include <string>
 #include <vector>
+
+#include "support/emulator.hpp"
+#include "support/time_scale.hpp"
 
 namespace imupose::test {
 
@@ -35,14 +40,11 @@ inline ToolResult run_tool_process(const std::vector<std::string>& argv, double 
     const int devnull = ::open("/dev/null", O_RDONLY);
     if (devnull >= 0) ::dup2(devnull, STDIN_FILENO);
     if (!cwd.empty() && ::chdir(cwd.c_str()) != 0) ::_exit(127);
-    std::vector<char*> args;
-    for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    ::execv(args[0], args.data());
-    ::_exit(127);
+    exec_built(argv);
   }
   ::close(fds[1]);
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(deadline_s);
+  const auto end =
+      std::chrono::steady_clock::now() + std::chrono::duration<double>(scaled_seconds(deadline_s));
   char buf[4096];
   for (;;) {
     const auto left =
