@@ -44,14 +44,10 @@ replay in, LCM out), with a systemd unit that is not enabled by default.")
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_DEPENDS "adduser")
 if(CMAKE_CROSSCOMPILING)
-  # dpkg-shlibdeps takes the binaries' architecture from DEB_HOST_ARCH: with it, it reads them with the
-  # cross objdump and looks their libraries up among dpkg's multiarch :arm64 packages. cpack includes
-  # this file when it runs, so the variable reaches dpkg-shlibdeps and nothing else.
-  set(imupose_cpack_project "${CMAKE_CURRENT_BINARY_DIR}/ImuposeCPackProject.cmake")
-  file(WRITE "${imupose_cpack_project}" "set(ENV{DEB_HOST_ARCH} \"${IMUPOSE_DEB_ARCHITECTURE}\")\n")
-  set(CPACK_PROJECT_CONFIG_FILE "${imupose_cpack_project}")
-  # The cross build links an LCM that dpkg does not know (the toolchain file says why), so
-  # dpkg-shlibdeps cannot name its package.
+  # dpkg-shlibdeps reads the arm64 binaries as they are (their ELF class and machine) and finds their
+  # libraries among dpkg's multiarch :arm64 packages, so the dependencies get the arm64 packages' names
+  # and versions (scripts/check-package-arm64 checks them). But the cross build links an LCM that dpkg
+  # does not know (the toolchain file says why), so dpkg-shlibdeps cannot name its package.
   set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS_PRIVATE_DIRS "${IMUPOSE_ARM64_OVERLAY}/usr/lib/aarch64-linux-gnu")
   string(APPEND CPACK_DEBIAN_RUNTIME_PACKAGE_DEPENDS ", liblcm1 (>= 1.3.1)")
 endif()
