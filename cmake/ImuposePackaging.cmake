@@ -44,8 +44,10 @@ replay in, LCM out), with a systemd unit that is not enabled by default.")
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_DEPENDS "adduser")
 if(CMAKE_CROSSCOMPILING)
-  # The cross build links an LCM that dpkg does not know (the toolchain file says why), so
-  # dpkg-shlibdeps cannot name its package.
+  # dpkg-shlibdeps reads the arm64 binaries as they are (their ELF class and machine) and finds their
+  # libraries among dpkg's multiarch :arm64 packages, so the dependencies get the arm64 packages' names
+  # and versions (scripts/check-package-arm64 checks them). But the cross build links an LCM that dpkg
+  # does not know (the toolchain file says why), so dpkg-shlibdeps cannot name its package.
   set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS_PRIVATE_DIRS "${IMUPOSE_ARM64_OVERLAY}/usr/lib/aarch64-linux-gnu")
   string(APPEND CPACK_DEBIAN_RUNTIME_PACKAGE_DEPENDS ", liblcm1 (>= 1.3.1)")
 endif()
