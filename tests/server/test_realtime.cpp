@@ -229,6 +229,10 @@ long anon_huge_kb() {
 
 // The real madvise calls on a 16 MiB block like a model's matrices: it ends up in huge pages.
 TEST(RealtimeSystem, HugePagesBackTheHeap) {
+#ifdef IMUPOSE_TEST_EMULATOR
+  // qemu-user accepts the guest's madvise() without passing it to the kernel, so no page is collapsed.
+  GTEST_SKIP() << "under user-mode emulation madvise() does not reach the kernel";
+#endif
   const std::string thp = read_text("/sys/kernel/mm/transparent_hugepage/enabled");
   if (thp.empty() || thp.find("[never]") != std::string::npos)
     GTEST_SKIP() << "transparent huge pages are off here";
