@@ -23,6 +23,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -266,6 +267,9 @@ int main(int argc, char** argv) {
         rows.push_back(std::move(row));
       }
     } else {
+      // One scratch per activity, built once: it holds the model's packed copy for the frame path.
+      std::map<const imupose::GpModel*, imupose::GpScratch> scratches;
+      Eigen::VectorXd mean(model.output_dim());
       for (Eigen::Index r = 0; r < x.rows(); ++r) {
         const auto ri = static_cast<std::size_t>(r);
         const std::string& a = oracle ? data.activity[ri] : activity;
@@ -273,7 +277,10 @@ int main(int argc, char** argv) {
         if (gp == nullptr)
           throw imupose::FormatError(csv_path + ": row " + std::to_string(r + 1) + ": activity '" + a +
                                      "' is not in the model");
-        const Eigen::VectorXd mean = imupose::predict_frame_mean(*gp, x.row(r).transpose());
+        imupose::detail::check_prediction_input(*gp, x.row(r));
+        auto slot = scratches.find(gp);
+        if (slot == scratches.end()) slot = scratches.emplace(gp, imupose::GpScratch(*gp)).first;
+        imupose::predict_frame(*gp, x.row(r).transpose(), mean, slot->second);
         predicted.row(r) = mean.transpose();
         std::vector<std::string> row;
         if (data.has_sequence) row.push_back(data.sequence[ri]);
