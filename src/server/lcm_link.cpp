@@ -29,6 +29,17 @@ LcmLink::LcmLink(std::shared_ptr<lcm::LCM> lcm, const ServerConfig& config, cons
   sensor_frame_.roll.assign(n, 0.0);
   sensor_frame_.sample_utime.assign(n, 0);
   sensor_frame_.age_us.assign(n, 0);
+  // The skeleton is the runtime's model and sites: built once, so its 1 Hz repeat only stamps the time.
+  skeleton_.model_id = model.id;
+  skeleton_.num_joints = static_cast<std::int32_t>(model.joint_names.size());
+  skeleton_.joint_names = model.joint_names;
+  skeleton_.joint_units.assign(model.joint_names.size(), "rad");
+  skeleton_.num_activities = static_cast<std::int32_t>(model.activity_names.size());
+  skeleton_.activity_names = model.activity_names;
+  skeleton_.num_sites = static_cast<std::int32_t>(n);
+  skeleton_.site_names = sites_;
+  skeleton_.representation = std::string(representation_name(model.representation));
+  set_body(skeleton_, model.body);
   buf_.resize(static_cast<std::size_t>(std::max(pose_.getEncodedSize(), sensor_frame_.getEncodedSize())) +
               256);
 }
@@ -65,7 +76,7 @@ void LcmLink::publish_message(const std::string& channel, const Msg& msg) {
   if (channel.empty()) return;
   const int need = msg.getEncodedSize();
   if (need > static_cast<int>(buf_.size()))
-    buf_.resize(static_cast<std::size_t>(need));  // 1 Hz messages only
+    buf_.resize(static_cast<std::size_t>(need));  // a 1 Hz message larger than any before: once
   publish_buffer(channel, msg.encode(buf_.data(), 0, need));
 }
 
@@ -104,20 +115,9 @@ void LcmLink::publish_pose(const AssembledFrame& frame, const PoseOutput& out, s
   publish_buffer(channels_.pose_channel, p.encode(buf_.data(), 0, static_cast<int>(buf_.size())));
 }
 
-void LcmLink::publish_skeleton(const ModelInfo& model, std::int64_t now) {
-  imupose::skeleton_t sk;
-  sk.utime = now;
-  sk.model_id = model.id;
-  sk.num_joints = static_cast<std::int32_t>(model.joint_names.size());
-  sk.joint_names = model.joint_names;
-  sk.joint_units.assign(model.joint_names.size(), "rad");
-  sk.num_activities = static_cast<std::int32_t>(model.activity_names.size());
-  sk.activity_names = model.activity_names;
-  sk.num_sites = static_cast<std::int32_t>(sites_.size());
-  sk.site_names = sites_;
-  sk.representation = std::string(representation_name(model.representation));
-  set_body(sk, model.body);
-  publish_message(channels_.skeleton_channel, sk);
+void LcmLink::publish_skeleton(std::int64_t now) {
+  skeleton_.utime = now;
+  publish_message(channels_.skeleton_channel, skeleton_);
 }
 
 void LcmLink::publish_status(const imupose::status_t& status) {

@@ -320,7 +320,7 @@ class Server::Loop {
   }
 
   void publish_status(Runtime& r, std::int64_t now) {
-    r.lcm->publish_skeleton(r.est->info(), now);
+    r.lcm->publish_skeleton(now);
     r.lcm->publish_status(status_.compose(r, stats_, now, start_time_));
   }
 
@@ -344,7 +344,7 @@ class Server::Loop {
     log_config();
     open_all();
     // The new model's names and body before any of its poses (the status round follows next).
-    rt_->lcm->publish_skeleton(rt_->est->info(), opt_.clock->now_us());
+    rt_->lcm->publish_skeleton(opt_.clock->now_us());
   }
 
   void handle_signals() {

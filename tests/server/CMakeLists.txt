@@ -5,4 +5,5 @@ imupose_add_gtest(test_server
                           test_loop_wakeup.cpp test_model_loader.cpp test_realtime.cpp test_server.cpp
                           test_source_slot.cpp
                   LIBS imupose::server LABELS unit)
+imupose_add_gtest(test_server_allocations SOURCES test_server_allocations.cpp LIBS imupose::server LABELS unit)
 imupose_add_gtest(test_server_hid SOURCES test_server_hid.cpp LIBS imupose::hid_fake imupose::server LABELS unit)

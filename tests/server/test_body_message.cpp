@@ -128,7 +128,7 @@ TEST(BodyMessage, LcmLinkPublishesTheModelsBody) {
   out.mean = Eigen::VectorXd::Zero(35);
   out.variance = Eigen::VectorXd::Zero(1);
   LcmLink link(lcm, config, info, out);
-  link.publish_skeleton(info, 42);
+  link.publish_skeleton(42);
   while (lcm->handleTimeout(0) > 0) {
   }
   ASSERT_EQ(c.got.size(), 1u);

@@ -1,6 +1,6 @@
 // poseserver's LCM side: per frame it marshals imupose.pose_t and imupose.sensor_frame_t into messages
-// and a buffer sized at start-up (no allocation on the per-frame path); once a second skeleton_t and
-// status_t; in, calibrate_t commands on lcm.calibrate_channel.
+// and a buffer sized at start-up (no allocation on the per-frame path); once a second skeleton_t (built
+// once, at construction) and status_t; in, calibrate_t commands on lcm.calibrate_channel.
 #pragma once
 
 #include <lcm/lcm-cpp.hpp>
@@ -49,8 +49,9 @@ class LcmLink {
   /// pose_t of `frame` and `out` on lcm.pose_channel; `status`: pose_t::STATUS_* bits.
   void publish_pose(const AssembledFrame& frame, const PoseOutput& out, std::int64_t seq, std::int32_t status,
                     std::int64_t latency_us) noexcept;
-  /// The model's and the config's names (once a second, so late subscribers learn them).
-  void publish_skeleton(const ModelInfo& model, std::int64_t now);
+  /// The model's names and body and the config's sites, as given at construction, stamped `now` (once a
+  /// second, so late subscribers learn them). Allocation-free after the first call.
+  void publish_skeleton(std::int64_t now);
   void publish_status(const imupose::status_t& status);
 
  private:
@@ -66,6 +67,7 @@ class LcmLink {
   CalibrateHandler on_calibrate_;
   imupose::pose_t pose_;
   imupose::sensor_frame_t sensor_frame_;
+  imupose::skeleton_t skeleton_;
   std::vector<std::uint8_t> buf_;
 };
 
