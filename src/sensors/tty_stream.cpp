@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "imupose/core/error.hpp"
+#include "sensors/serial_low_latency.hpp"
 
 namespace imupose::sensors {
 
@@ -74,6 +75,7 @@ void TtyStream::open() {
       throw;
     }
     tcflush(fd, TCIFLUSH);  // bytes queued before we were ready belong to no packet we can time
+    low_latency_ = request_low_latency(fd);
   }
   fd_ = fd;
 }

@@ -1,11 +1,12 @@
 // ByteStream over libserialport (the production serial transport): by port name or by USB serial
-// number, 115200 8N1 raw by default.
+// number, 115200 8N1 raw by default, in the driver's low-latency mode where it has one.
 #pragma once
 
 #include <string>
 #include <vector>
 
 #include "sensors/byte_stream.hpp"
+#include "sensors/serial_low_latency.hpp"
 
 struct sp_port;
 
@@ -38,12 +39,15 @@ class SerialPortStream final : public ByteStream {
   [[nodiscard]] bool is_open() const noexcept override { return port_ != nullptr; }
   [[nodiscard]] int fd() const noexcept override { return fd_; }
   std::ptrdiff_t read_some(std::uint8_t* buf, std::size_t n) noexcept override;
+  /// What the last open() got from the driver's low-latency mode.
+  [[nodiscard]] LowLatency low_latency() const noexcept { return low_latency_; }
 
  private:
   Selector selector_;
   int baud_;
   sp_port* port_ = nullptr;
   int fd_ = -1;
+  LowLatency low_latency_ = LowLatency::kUnsupported;
 };
 
 }  // namespace imupose::sensors
