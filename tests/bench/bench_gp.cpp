@@ -80,6 +80,7 @@ void BM_Fit(benchmark::State& state) {
   state.counters["nll"] = rep.nll;
   state.counters["evaluations"] = rep.evaluations;
   state.counters["gradients"] = rep.gradient_evaluations;
+  state.counters["warm_start_evaluations"] = rep.warm_start_evaluations;
   state.counters["iterations"] = rep.iterations;
   state.counters["converged"] = rep.converged ? 1 : 0;
   state.counters["gamma"] = rep.params.gamma();

@@ -22,6 +22,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "imupose/core/error.hpp"
 #include "imupose/learn/cg_minimizer.hpp"
@@ -45,11 +46,18 @@ struct BfgsOptions {
 /// for a gradient only at accepted points, so evaluations counts values.
 struct BfgsResult : CgResult {
   int gradient_evaluations = 0;
+  /// The inverse-Hessian approximation at the end (empty when the start was not finite): the curvature
+  /// a related problem can start from.
+  Eigen::MatrixXd inverse_hessian;
 };
 
+/// Minimises from x_start. `initial_inverse_hessian` (optional, n×n, symmetric positive definite), e.g.
+/// a scaled BfgsResult::inverse_hessian of a smaller problem of the same shape, replaces the first
+/// steepest-descent step and the Eq. 6.20 scaling: the first step is then quasi-Newton already.
 template <typename Objective>
 BfgsResult minimize_bfgs(Objective&& objective, const Eigen::Ref<const Eigen::VectorXd>& x_start,
-                         const BfgsOptions& opt = {}) {
+                         const BfgsOptions& opt = {},
+                         const Eigen::MatrixXd* initial_inverse_hessian = nullptr) {
   constexpr double kArmijo = 1e-4;
   constexpr int kMaxBacktracks = 30;
   if (opt.max_iterations < 1 || opt.max_evaluations < 1)
@@ -57,6 +65,11 @@ BfgsResult minimize_bfgs(Objective&& objective, const Eigen::Ref<const Eigen::Ve
   if (!(opt.max_step > 0) || !(opt.first_step > 0))
     throw InvalidArgument("minimize_bfgs: max_step and first_step must be > 0");
   const Eigen::Index n = x_start.size();
+  if (initial_inverse_hessian != nullptr &&
+      (initial_inverse_hessian->rows() != n || initial_inverse_hessian->cols() != n ||
+       !initial_inverse_hessian->allFinite()))
+    throw InvalidArgument("minimize_bfgs: the initial inverse Hessian must be a finite " + std::to_string(n) +
+                          "x" + std::to_string(n) + " matrix");
   BfgsResult res;
   res.x = x_start;
   Eigen::VectorXd g(n);
@@ -69,17 +82,20 @@ BfgsResult minimize_bfgs(Objective&& objective, const Eigen::Ref<const Eigen::Ve
     res.stop = CgStop::kNonFiniteStart;
     return res;
   }
+  const Eigen::MatrixXd identity = Eigen::MatrixXd::Identity(n, n);
   if (n == 0 || g.cwiseAbs().maxCoeff() <= opt.gradient_tolerance) {
     res.stop = CgStop::kGradientTolerance;
+    res.inverse_hessian = initial_inverse_hessian != nullptr ? *initial_inverse_hessian : identity;
     return res;
   }
-  const Eigen::MatrixXd identity = Eigen::MatrixXd::Identity(n, n);
   auto initial_h = [&](const Eigen::VectorXd& grad) {
     return Eigen::MatrixXd(identity * (opt.first_step / grad.cwiseAbs().maxCoeff()));
   };
-  Eigen::MatrixXd h = initial_h(g);
-  bool h_is_initial = true;
-  bool scaled = false;
+  // A given H counts as curvature already learned: its direction failing falls back to −g (below).
+  const bool given = initial_inverse_hessian != nullptr;
+  Eigen::MatrixXd h = given ? *initial_inverse_hessian : initial_h(g);
+  bool h_is_initial = !given;
+  bool scaled = given;
   Eigen::VectorXd trial(n), g_new(n);
   while (true) {
     if (res.iterations >= opt.max_iterations) {
@@ -162,6 +178,7 @@ BfgsResult minimize_bfgs(Objective&& objective, const Eigen::Ref<const Eigen::Ve
       break;
     }
   }
+  res.inverse_hessian = h;
   return res;
 }
 

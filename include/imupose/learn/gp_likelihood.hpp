@@ -23,9 +23,9 @@
 // in all, a value alone a third of that. The dense kernels are blocked (detail/blocked_cholesky.hpp)
 // and run on the likelihood's worker threads; the traces are reduced per block column in a fixed order,
 // so the result is bitwise the same for any thread count. A gradient requested at the θ (and jitter)
-// of the previous value-only call reuses its factor. The squared distances of the training inputs are
-// computed once per likelihood object (isotropic case). Only lower triangles are formed (K, W and the
-// kernel are symmetric).
+// of the previous call reuses its factor, and its gradient when that was computed too. The squared distances
+// of the training inputs are computed once per likelihood object (isotropic case). Only lower triangles are
+// formed (K, W and the kernel are symmetric).
 #pragma once
 
 #include <Eigen/Cholesky>
@@ -86,6 +86,7 @@ class GpLikelihood {
     const bool reuse = factor_valid_ && jitter == last_jitter_ && theta == last_theta_;
     if (!reuse) {
       factor_valid_ = false;
+      gradient_valid_ = false;
       last_theta_ = theta;
       last_jitter_ = jitter;
       form_kernel(p, jitter);
@@ -105,8 +106,29 @@ class GpLikelihood {
       grad->setConstant(p.num_params(), std::numeric_limits<double>::quiet_NaN());
       return std::numeric_limits<double>::infinity();
     }
-    gradient(p, *grad);
+    if (!gradient_valid_) {
+      gradient(p, last_grad_);
+      gradient_valid_ = true;
+    }
+    *grad = last_grad_;
     return last_nll_;
+  }
+
+  /// What a GpModel keeps at θ: the lower Cholesky factor of K + jitter·I (strict upper part zero) and
+  /// K⁻¹Yc, from the factor of the last value when that was at θ and jitter (so the fit's final model
+  /// costs no factorisation of its own). Returns false when K + jitter·I is not numerically positive
+  /// definite.
+  bool factor_and_weights(const SeKernelParams& p, double jitter, Eigen::MatrixXd& chol_lower,
+                          Eigen::MatrixXd& weights) {
+    if (!std::isfinite(evaluate(p, nullptr, jitter))) return false;
+    chol_lower = chol_.triangularView<Eigen::Lower>();
+    if (gradient_valid_) {
+      weights = a_;
+    } else {
+      weights = z_;
+      detail::solve_lower_transposed(chol_, weights, workers_);
+    }
+    return true;
   }
 
  private:
@@ -217,11 +239,15 @@ class GpLikelihood {
   Eigen::MatrixXd a_;     // K⁻¹ Yc
   Eigen::MatrixXd z_;     // L⁻¹ Yc
   detail::DenseWorkers workers_;
-  // The θ and jitter whose factor chol_ (and z_) hold, for a gradient requested after a value.
+  // The θ and jitter whose factor chol_ (and z_) hold, for a gradient requested after a value; and
+  // whether last_grad_ (and a_) belong to them too, for a second gradient at the same θ (the fit's
+  // report of the start and the optimiser's first step ask for the same one).
   Eigen::VectorXd last_theta_;
   double last_jitter_ = 0.0;
   double last_nll_ = std::numeric_limits<double>::infinity();
   bool factor_valid_ = false;
+  Eigen::VectorXd last_grad_;
+  bool gradient_valid_ = false;
 };
 
 }  // namespace imupose

@@ -30,6 +30,8 @@
 #include "imupose/learn/cg_minimizer.hpp"
 #include "imupose/learn/gp_likelihood.hpp"
 #include "imupose/learn/gp_model.hpp"
+#include "imupose/learn/gp_objective.hpp"
+#include "imupose/learn/gp_warm_start.hpp"
 #include "imupose/learn/se_kernel.hpp"
 
 namespace imupose {
@@ -62,6 +64,11 @@ struct GpTrainOptions {
   /// γ² = γ_min² + exp(2u), so the optimiser stays unconstrained. Set both to 0 for the pure ML fit.
   double min_gamma = 0.0;
   double min_gamma_fraction = 1e-2;
+  /// Rows of the warm-start fit (gp_warm_start.hpp: θ is first fitted on this many evenly spaced rows,
+  /// at most M/4, and the full fit starts from there with that fit's curvature); below
+  /// kMinWarmStartRows (e.g. 0, or M < 128) the fit starts from the data-driven θ directly. Restarts
+  /// start from the data-driven θ either way.
+  int warm_start_rows = 256;
   /// Additional CG runs from perturbed starting points (log θ + N(0, restart_spread²)); best NLL wins.
   int restarts = 0;
   double restart_spread = 1.0;
@@ -81,13 +88,15 @@ struct GpTrainOptions {
 
 struct GpTrainReport {
   std::string activity;
-  std::string optimizer;         ///< gp_optimizer_name() of the optimiser used ("" when not optimised)
-  int iterations = 0;            ///< CG line searches or BFGS steps (all runs)
-  int evaluations = 0;           ///< likelihood values, i.e. Cholesky factorisations (all runs)
-  int gradient_evaluations = 0;  ///< likelihood gradients (CG: one per value; all runs)
-  int restarts = 0;              ///< additional runs done
-  double nll = 0.0;              ///< final NLL (Eq. 5 with constant, D/2·log|K|)
-  double initial_nll = 0.0;
+  std::string optimizer;           ///< gp_optimizer_name() of the optimiser used ("" when not optimised)
+  int iterations = 0;              ///< CG line searches or BFGS steps (all runs)
+  int evaluations = 0;             ///< likelihood values, i.e. Cholesky factorisations (all runs)
+  int gradient_evaluations = 0;    ///< likelihood gradients (CG: one per value; all runs)
+  int restarts = 0;                ///< additional runs done
+  int warm_start_rows = 0;         ///< rows of the warm-start fit (0: none)
+  int warm_start_evaluations = 0;  ///< likelihood values of the warm-start fit (not in `evaluations`)
+  double nll = 0.0;                ///< final NLL (Eq. 5 with constant, D/2·log|K|)
+  double initial_nll = 0.0;        ///< NLL where the (first) optimisation started: the warm start's θ if any
   double gradient_norm = 0.0;  ///< |∂NLL/∂log θ| at the result (γ-bound coordinate, see GpTrainOptions)
   bool converged = false;
   std::string stop_reason;  ///< cg_stop_name() of the best run (both optimisers), or "not_optimized"
@@ -166,13 +175,13 @@ inline SeKernelParams initial_params(const Eigen::MatrixXd& xs, const Eigen::Mat
 /// keeps the loop finite whatever the options say (a ratio max/start of 1e300 would be 300 steps).
 inline constexpr int kMaxJitterSteps = 40;
 
-/// Factorises K = K_f + (γ² + jitter)·I, stepping jitter through the ladder of GpTrainOptions.
-/// Returns the jitter used; throws NumericalError beyond the bound, after kMaxJitterSteps, or when
-/// s = α² + γ² is not a finite positive number (then no jitter bound is meaningful and ×10 would
-/// never exceed an infinite one).
-inline double factorize_with_jitter(const SeKernelParams& p, const Eigen::MatrixXd& xs, double first_jitter,
-                                    const GpTrainOptions& opt, Eigen::MatrixXd& chol,
-                                    const std::string& who) {
+/// Steps jitter through the ladder of GpTrainOptions, from `first_jitter`, until `try_factor(jitter)`
+/// (a factorisation of K_f + (γ² + jitter)·I) succeeds, and returns that jitter. Throws NumericalError
+/// beyond the bound, after kMaxJitterSteps, or when s = α² + γ² is not a finite positive number (then
+/// no jitter bound is meaningful and ×10 would never exceed an infinite one).
+template <typename TryFactor>
+double climb_jitter_ladder(const SeKernelParams& p, double first_jitter, const GpTrainOptions& opt,
+                           const std::string& who, TryFactor&& try_factor) {
   const double s = std::exp(2.0 * p.log_alpha) + std::exp(2.0 * p.log_gamma);
   const double max_jitter = opt.relative_jitter_max * s;
   if (!std::isfinite(s) || !(s > 0.0) || !std::isfinite(max_jitter) || !std::isfinite(first_jitter) ||
@@ -183,16 +192,9 @@ inline double factorize_with_jitter(const SeKernelParams& p, const Eigen::Matrix
                          ") is not a finite positive number; lower min_gamma or rescale the targets");
   if (!(opt.relative_jitter_start > 0.0) || !(opt.relative_jitter_max >= opt.relative_jitter_start))
     throw InvalidArgument(who + ": jitter ladder needs 0 < relative_jitter_start <= relative_jitter_max");
-  const Eigen::MatrixXd k = se_kernel_matrix(p, xs);
   double jitter = first_jitter;
   for (int step = 0;; ++step) {
-    chol = k;
-    chol.diagonal().array() += jitter;
-    Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Lower> llt(chol);
-    if (llt.info() == Eigen::Success && chol.diagonal().allFinite() && (chol.diagonal().array() > 0).all()) {
-      chol.triangularView<Eigen::StrictlyUpper>().setZero();
-      return jitter;
-    }
+    if (try_factor(jitter)) return jitter;
     const double next = jitter == 0.0 ? opt.relative_jitter_start * s : jitter * 10.0;
     if (next > max_jitter * (1 + 1e-12) || step >= kMaxJitterSteps)
       throw NumericalError(who + ": Cholesky factorisation of K failed even with jitter " +
@@ -202,6 +204,24 @@ inline double factorize_with_jitter(const SeKernelParams& p, const Eigen::Matrix
                            " attempts); inputs may be duplicated with gamma ~ 0");
     jitter = next;
   }
+}
+
+/// Factorises K = K_f + (γ² + jitter)·I into `chol` (lower, strict upper part zero), stepping jitter
+/// through the ladder (climb_jitter_ladder). Returns the jitter used.
+inline double factorize_with_jitter(const SeKernelParams& p, const Eigen::MatrixXd& xs, double first_jitter,
+                                    const GpTrainOptions& opt, Eigen::MatrixXd& chol,
+                                    const std::string& who) {
+  Eigen::MatrixXd k;
+  return climb_jitter_ladder(p, first_jitter, opt, who, [&](double jitter) {
+    if (k.size() == 0) k = se_kernel_matrix(p, xs);
+    chol = k;
+    chol.diagonal().array() += jitter;
+    Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>, Eigen::Lower> llt(chol);
+    if (llt.info() != Eigen::Success || !chol.diagonal().allFinite() || (chol.diagonal().array() <= 0).any())
+      return false;
+    chol.triangularView<Eigen::StrictlyUpper>().setZero();
+    return true;
+  });
 }
 
 }  // namespace detail
@@ -263,52 +283,35 @@ inline GpTrainResult train_gp(const std::string& activity, const Eigen::Ref<cons
   GpTrainReport rep;
   rep.activity = activity;
   rep.gamma_lower_bound = gamma_min;
-  GpLikelihood lik(xs, yc, start.kind, opt.threads);
-  const double g2min = gamma_min * gamma_min;
-
-  // Optimisation coordinates u: θ's vector with the last entry replaced by u, γ² = γ_min² + exp(2u).
-  auto to_u = [&](const SeKernelParams& p) {
-    Eigen::VectorXd u = p.to_vector();
-    const double g2 = std::exp(2.0 * p.log_gamma);
-    u(u.size() - 1) = 0.5 * std::log(std::max(g2 - g2min, 1e-300));
-    return u;
-  };
-  auto from_u = [&](const Eigen::VectorXd& u) {
-    Eigen::VectorXd v = u;
-    v(v.size() - 1) = 0.5 * std::log(g2min + std::exp(2.0 * u(u.size() - 1)));
-    return SeKernelParams::from_vector(start.kind, v);
-  };
-
-  // Jitter for the whole optimisation: the smallest ladder step that factorises K at the start.
-  double jitter = 0.0;
-  {
-    Eigen::MatrixXd chol;
-    jitter = detail::factorize_with_jitter(start, xs, 0.0, opt, chol, who);
+  GpObjective objective(xs, yc, start.kind, gamma_min, opt.threads);
+  GpLikelihood& lik = objective.likelihood();
+  const Eigen::VectorXd u_start = objective.to_u(start);
+  std::optional<GpWarmStart> warm;
+  if (opt.optimize) {
+    warm = gp_warm_start(xs, yc, start.kind, gamma_min, u_start,
+                         warm_start_rows(xs.rows(), std::max(0, opt.warm_start_rows)), opt.bfgs,
+                         opt.relative_gradient_tolerance);
   }
-
-  Eigen::VectorXd grad_theta;
-  // NLL at u; the gradient w.r.t. u when `grad` is non-null.
-  auto objective = [&](const Eigen::VectorXd& u, Eigen::VectorXd* grad) {
-    const SeKernelParams p = from_u(u);
-    if (!p.to_vector().allFinite()) {
-      if (grad != nullptr) grad->setConstant(u.size(), std::numeric_limits<double>::quiet_NaN());
-      return std::numeric_limits<double>::infinity();
-    }
-    if (grad == nullptr) return lik.evaluate(p, nullptr, jitter);
-    const double f = lik.evaluate(p, &grad_theta, jitter);
-    *grad = grad_theta;
-    // Chain rule for the γ coordinate: d log γ / du = exp(2u) / (γ_min² + exp(2u)).
-    const double e2u = std::exp(2.0 * u(u.size() - 1));
-    (*grad)(grad->size() - 1) *= e2u / (g2min + e2u);
-    return f;
-  };
+  // Where the first optimisation run starts: the warm start's optimum, else the data-driven start.
+  // Probing the jitter exactly there (from_u(u_first), not start, which differs by rounding) leaves the
+  // factor in the likelihood for the optimiser's first evaluation.
+  const Eigen::VectorXd u_first = warm ? warm->u : u_start;
+  const SeKernelParams first = opt.optimize ? objective.from_u(u_first) : start;
+  // Jitter for the whole optimisation: the smallest ladder step that factorises K there.
+  const auto probe = [&](double j) { return std::isfinite(lik.evaluate(first, nullptr, j)); };
+  objective.set_jitter(detail::climb_jitter_ladder(first, 0.0, opt, who, probe));
+  const double jitter = objective.jitter();
 
   SeKernelParams best = start;
   {
     Eigen::VectorXd g;
-    rep.initial_nll = objective(to_u(start), &g);
+    rep.initial_nll = objective(opt.optimize ? u_first : u_start, &g);
     rep.nll = rep.initial_nll;
     rep.gradient_norm = g.norm();
+  }
+  if (warm) {
+    rep.warm_start_rows = static_cast<int>(warm->rows);
+    rep.warm_start_evaluations = warm->evaluations;
   }
   rep.stop_reason = "not_optimized";
   if (opt.optimize) {
@@ -322,7 +325,7 @@ inline GpTrainResult train_gp(const std::string& activity, const Eigen::Ref<cons
     auto cg_objective = [&](const Eigen::VectorXd& u, Eigen::VectorXd& grad) { return objective(u, &grad); };
     double best_f = std::numeric_limits<double>::infinity();
     for (int run = 0; run <= opt.restarts; ++run) {
-      Eigen::VectorXd u0 = to_u(start);
+      Eigen::VectorXd u0 = run == 0 ? u_first : u_start;
       if (run > 0) {
         for (Eigen::Index i = 0; i < u0.size(); ++i) u0(i) += opt.restart_spread * normal.next();
       }
@@ -331,7 +334,7 @@ inline GpTrainResult train_gp(const std::string& activity, const Eigen::Ref<cons
         static_cast<CgResult&>(r) = minimize_cg(cg_objective, u0, cg);
         r.gradient_evaluations = r.evaluations;  // CG takes a gradient with every value
       } else {
-        r = minimize_bfgs(objective, u0, bfgs);
+        r = minimize_bfgs(objective, u0, bfgs, run == 0 && warm ? &warm->inverse_hessian : nullptr);
       }
       rep.iterations += r.iterations;
       rep.evaluations += r.evaluations;
@@ -339,7 +342,7 @@ inline GpTrainResult train_gp(const std::string& activity, const Eigen::Ref<cons
       if (run > 0) ++rep.restarts;
       if (std::isfinite(r.f) && r.f < best_f) {
         best_f = r.f;
-        best = from_u(r.x);
+        best = objective.from_u(r.x);
         rep.nll = r.f;
         rep.gradient_norm = r.gradient_norm();
         rep.converged = r.converged();
@@ -350,7 +353,17 @@ inline GpTrainResult train_gp(const std::string& activity, const Eigen::Ref<cons
       throw NumericalError(who + ": the likelihood is not finite at any point the optimiser tried");
   }
   GpTrainResult res;
-  res.model = make_gp_model(activity, x, y, best, stdz, opt, jitter);
+  GpModel& model = res.model;
+  model.activity = activity;
+  model.params = best;
+  model.input_standardizer = stdz;
+  model.x_train = xs;
+  model.y_mean = y_mean;
+  model.jitter = jitter;
+  // The likelihood's factor at the optimum (usually the last point evaluated) is the model's; should it
+  // fail there after all, the model is factorised on its own, climbing the jitter ladder.
+  if (!lik.factor_and_weights(best, jitter, model.chol_lower, model.weights))
+    model = make_gp_model(activity, x, y, best, stdz, opt, jitter);
   rep.jitter = res.model.jitter;
   rep.params = best;
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -144,5 +144,41 @@ TEST(BfgsMinimizer, NonFiniteStartFlatStartAndBadOptions) {
   EXPECT_THROW(minimize_bfgs(rosenbrock, Eigen::Vector2d(0, 0), bad), InvalidArgument);
 }
 
+TEST(BfgsMinimizer, TheExactInverseHessianSolvesAQuadraticInOneStepAndIsReturned) {
+  // f = ½ (x − c)ᵀ A (x − c): the Newton step from anywhere lands on c.
+  Eigen::Matrix3d a;
+  a << 4, 1, 0.5, 1, 3, 0.2, 0.5, 0.2, 2;
+  const Eigen::Vector3d c(1, -2, 0.5);
+  auto f = [&](const Eigen::VectorXd& x, Eigen::VectorXd* g) {
+    const Eigen::VectorXd r = x - c;
+    if (g != nullptr) *g = a * r;
+    return 0.5 * r.dot(a * r);
+  };
+  BfgsOptions opt = strict();
+  opt.max_step = 100;
+  const Eigen::MatrixXd h0 = a.llt().solve(Eigen::Matrix3d::Identity());
+  const BfgsResult r = minimize_bfgs(f, Eigen::Vector3d(3, 3, 3), opt, &h0);
+  EXPECT_TRUE(r.converged()) << cg_stop_name(r.stop);
+  EXPECT_EQ(r.iterations, 1);
+  EXPECT_EQ(r.evaluations, 2);  // the start and the Newton point
+  EXPECT_LT((r.x - c).norm(), 1e-12);
+  // Without it the first step is steepest descent, and more steps follow.
+  const BfgsResult plain = minimize_bfgs(f, Eigen::Vector3d(3, 3, 3), opt);
+  EXPECT_GT(plain.iterations, 1);
+  // The returned approximation is symmetric positive definite and close to A⁻¹ after a few updates.
+  ASSERT_EQ(plain.inverse_hessian.rows(), 3);
+  EXPECT_LT((plain.inverse_hessian - plain.inverse_hessian.transpose()).norm(), 1e-12);
+  EXPECT_EQ(Eigen::LLT<Eigen::MatrixXd>(plain.inverse_hessian).info(), Eigen::Success);
+  const Eigen::MatrixXd wrong = Eigen::MatrixXd::Identity(2, 2);
+  EXPECT_THROW(minimize_bfgs(f, Eigen::Vector3d(3, 3, 3), opt, &wrong), InvalidArgument);
+}
+
+TEST(BfgsMinimizer, AGivenInverseHessianThatPointsUphillFallsBackToSteepestDescent) {
+  const Eigen::MatrixXd uphill = -Eigen::MatrixXd::Identity(2, 2);
+  const BfgsResult r = minimize_bfgs(rosenbrock, Eigen::Vector2d(-1.2, 1.0), strict(), &uphill);
+  EXPECT_TRUE(r.converged()) << cg_stop_name(r.stop);
+  EXPECT_LT((r.x - Eigen::Vector2d(1, 1)).norm(), 1e-6);
+}
+
 }  // namespace
 }  // namespace imupose

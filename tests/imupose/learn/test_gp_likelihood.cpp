@@ -170,6 +170,37 @@ TEST(GpLikelihood, BitwiseTheSameForAnyThreadCountAndAfterAValueAtTheSameTheta) 
   }
 }
 
+TEST(GpLikelihood, ASecondGradientAtTheSameThetaIsTheFirstAndTheModelComesFromTheFactor) {
+  std::srand(29);
+  const Eigen::MatrixXd x = Eigen::MatrixXd::Random(140, 3);
+  const Eigen::MatrixXd y = centred(Eigen::MatrixXd::Random(140, 4));
+  const SeKernelParams p = SeKernelParams::isotropic(0.8, 1.1, 0.15);
+  const SeKernelParams q = SeKernelParams::isotropic(0.8, 1.1, 0.16);
+  GpLikelihood lik(x, y, p.kind, 2);
+  Eigen::VectorXd g1, g2, gq;
+  const double f = lik.evaluate(p, &g1);
+  EXPECT_EQ(lik.evaluate(p, &g2), f);
+  EXPECT_EQ(g1, g2);
+  lik.evaluate(q, &gq);  // another θ: its own gradient, not the kept one
+  EXPECT_NE(gq, g1);
+  // The model's factor and weights at p: L with K = LLᵀ (strict upper part zero), K⁻¹Yc.
+  Eigen::MatrixXd l, w;
+  ASSERT_TRUE(lik.factor_and_weights(p, 0.0, l, w));
+  Eigen::MatrixXd k = se_kernel_matrix(p, x);
+  EXPECT_LT((l * l.transpose() - k).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_EQ(Eigen::MatrixXd(l.triangularView<Eigen::StrictlyUpper>()).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_LT((k * w - y).cwiseAbs().maxCoeff(), 1e-9);
+  // The same after a gradient at p (then K⁻¹Yc is the gradient's A).
+  lik.evaluate(p, &g2);
+  Eigen::MatrixXd l2, w2;
+  ASSERT_TRUE(lik.factor_and_weights(p, 0.0, l2, w2));
+  EXPECT_EQ(l2, l);
+  EXPECT_LT((w2 - w).cwiseAbs().maxCoeff(), 1e-12);
+  // Not positive definite: no model.
+  GpLikelihood flat(Eigen::MatrixXd::Zero(10, 2), Eigen::MatrixXd::Random(10, 2), KernelKind::kIsotropic);
+  EXPECT_FALSE(flat.factor_and_weights(SeKernelParams::isotropic(1.0, 1.0, 1e-30), 0.0, l, w));
+}
+
 TEST(GpLikelihood, NotPositiveDefiniteGivesInfinity) {
   const Eigen::MatrixXd x = Eigen::MatrixXd::Zero(10, 2);  // ten identical inputs: K = α²·11ᵀ + γ²I
   const Eigen::MatrixXd y = Eigen::MatrixXd::Random(10, 2);

@@ -103,6 +103,40 @@ TEST(GpTraining, FitsAreDeterministicAndIndependentOfTheThreadCount) {
   }
 }
 
+TEST(GpTraining, WarmStartReachesTheSameOptimumWithFewerFullEvaluations) {
+  const GpData dat = smooth_data(400, 4, 6, 0.05, 41);
+  GpTrainOptions cold;
+  cold.warm_start_rows = 0;
+  const GpTrainResult c = train_gp("a", dat.x, dat.y, cold);
+  const GpTrainResult w = train_gp("a", dat.x, dat.y);  // default: warm start on 100 rows (M/4)
+  EXPECT_EQ(c.report.warm_start_rows, 0);
+  EXPECT_EQ(c.report.warm_start_evaluations, 0);
+  EXPECT_EQ(w.report.warm_start_rows, 100);
+  EXPECT_GT(w.report.warm_start_evaluations, 0);
+  EXPECT_TRUE(c.report.converged) << c.report.stop_reason;
+  EXPECT_TRUE(w.report.converged) << w.report.stop_reason;
+  EXPECT_LT(w.report.evaluations, c.report.evaluations);
+  EXPECT_LT(w.report.gradient_evaluations, c.report.gradient_evaluations);
+  // Both stop within the gradient tolerance (1e-6·M·D) of the same optimum.
+  EXPECT_NEAR(w.report.nll, c.report.nll, 1e-6 * 400 * 6);
+  EXPECT_LT((w.report.params.to_vector() - c.report.params.to_vector()).cwiseAbs().maxCoeff(), 1e-3);
+  // The warm start's θ is where the optimisation began: already close to the optimum.
+  EXPECT_LT(w.report.initial_nll - w.report.nll, 0.1 * (c.report.initial_nll - c.report.nll));
+  // The model is the one make_gp_model builds at the fitted θ (to rounding: blocked vs Eigen kernels).
+  const GpModel ref = make_gp_model("a", dat.x, dat.y, w.report.params, w.model.input_standardizer);
+  EXPECT_LT((w.model.weights - ref.weights).cwiseAbs().maxCoeff(), 1e-8 * ref.weights.cwiseAbs().maxCoeff());
+  EXPECT_LT((w.model.chol_lower - ref.chol_lower).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_EQ(w.model.x_train, ref.x_train);
+  EXPECT_EQ(w.model.y_mean, ref.y_mean);
+  EXPECT_NO_THROW(w.model.validate());
+  // Below kMinWarmStartRows rows of subset (M < 128) there is none.
+  const GpData small = smooth_data(120, 4, 6, 0.05, 41);
+  EXPECT_EQ(train_gp("a", small.x, small.y).report.warm_start_rows, 0);
+  EXPECT_EQ(warm_start_rows(500, 256), 125);
+  EXPECT_EQ(warm_start_rows(2000, 256), 256);
+  EXPECT_EQ(warm_start_rows(127, 256), 0);
+}
+
 TEST(GpTraining, FitReportIsFilledIn) {
   const GpData dat = smooth_data(60, 3, 4, 0.05, 7);
   const GpTrainResult r = train_gp("walk", dat.x, dat.y);
