@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -156,6 +157,20 @@ TEST(WorkerPool, RunsEveryTaskOnceAndRethrowsTheFirstError) {
   }
   pool.run(5, [&](std::size_t t, unsigned) { hits[t] = 0; });  // still usable afterwards
   EXPECT_EQ(hits[4], 0);
+}
+
+TEST(WorkerPool, BackToBackRunsNeverMixTheirTasks) {
+  // Thousands of short runs in a row, as a blocked factorisation makes them: a worker that wakes for a
+  // run the caller already finished must not run a later run's tasks, and no task may run twice or be
+  // missed. Each run adds its own number to its tasks' slots, so the sums show any mix-up.
+  WorkerPool pool(3);
+  std::vector<std::uint64_t> sums(8, 0), want(8, 0);
+  for (std::uint64_t r = 1; r <= 5000; ++r) {
+    const std::size_t count = 2 + r % 7;
+    pool.run(count, [&, r](std::size_t t, unsigned) { sums[t] += r; });
+    for (std::size_t t = 0; t < count; ++t) want[t] += r;
+    ASSERT_EQ(sums, want) << "after run " << r;
+  }
 }
 
 }  // namespace
