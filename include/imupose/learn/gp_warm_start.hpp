@@ -8,9 +8,10 @@
 // the full fit's first step quasi-Newton instead of a short steepest-descent step. The exponent is
 // measured, not derived: the γ direction's curvature grows about like M (every row carries noise), the
 // α and β directions' more slowly (denser samples of a smooth function add less about its scales);
-// on the benchmark problems the full fit's final inverse Hessian is the subset's × 0.2-0.65. A subset
-// of M/4 rows costs 1/64 of a full evaluation (the factorisations are O(M³)), and the full fit then
-// needs about half the evaluations (docs/training.md).
+// at M = 500, M_sub = 125 the full fit's final inverse Hessian is the subset's × 0.65 in α and × 0.18
+// in γ, and ¾ took the fewest full evaluations at M = 250-1000. A subset of M/4 rows costs 1/64 of a full
+// evaluation (the factorisations are O(M³)), and the full fit then needs about half the evaluations
+// (docs/training.md).
 #pragma once
 
 #include <Eigen/Core>
