@@ -3,11 +3,12 @@
 //
 // train_gp: inputs are standardised per feature (Standardizer, unless disabled), targets are centred by
 // their mean ȳ (Section 2.1), and θ = (α, β, γ) of the SE kernel (Eq. 1), shared by all D outputs, is
-// found by minimising the negative log marginal likelihood (Eq. 5, GpLikelihood) from a data-driven
-// start and optional random restarts. The optimiser is BFGS (minimize_bfgs: one value and one gradient
-// per step near the optimum, so about half the likelihood work of CG) or, as an option, the paper's
-// nonlinear conjugate gradients (minimize_cg, after Rasmussen's minimize.m). The result is the GpModel
-// prediction needs and a fit report.
+// found by minimising the negative log marginal likelihood (Eq. 5, GpObjective) from a data-driven
+// start, refined first by a fit on a subset of the rows (gp_warm_start.hpp), and optional random
+// restarts. The optimiser is BFGS (minimize_bfgs: one value and one gradient per step near the optimum,
+// so about half the likelihood work of CG) or, as an option, the paper's nonlinear conjugate gradients
+// (minimize_cg, after Rasmussen's minimize.m). The result is the GpModel prediction needs, taken from
+// the likelihood's factor at the optimum, and a fit report.
 #pragma once
 
 #include <Eigen/Cholesky>
