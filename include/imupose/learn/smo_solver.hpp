@@ -21,9 +21,11 @@
 //
 // Differences from libsvm, on purpose: kernel rows are stored in double (libsvm: float), so the
 // gradient and the KKT conditions are exact to rounding; samples are dense row-major vectors and a row
-// is computed with |a-b|^2 directly (never negative, exactly 0 on the diagonal). Everything is
-// deterministic: the same input gives bit-identical output (no threads, no randomness; ties in the
-// working-set selection resolve as in libsvm, to the later index).
+// is computed with |a-b|^2 directly (never negative, exactly 0 on the diagonal), and its exponentials
+// all take Eigen's packet exp (rbf_kernel_row), so a kernel entry depends on its two samples only: rows
+// read from a shared kernel table (a cross-validation's, rbf_kernel_table.hpp) give the same doubles.
+// Everything is deterministic: the same input gives bit-identical output (no threads, no randomness;
+// ties in the working-set selection resolve as in libsvm, to the later index).
 #pragma once
 
 #include <Eigen/Core>
@@ -39,9 +41,9 @@
 
 #include "imupose/core/error.hpp"
 #include "imupose/learn/detail/kernel_row_cache.hpp"
+#include "imupose/learn/detail/rbf_kernel_table.hpp"
 
 namespace imupose {
-
 struct SmoOptions {
   double c = 1.0;                         ///< box constraint C (> 0)
   double gamma = 1.0;                     ///< RBF kernel width gamma (> 0), k = exp(-gamma |a-b|^2)
@@ -51,6 +53,12 @@ struct SmoOptions {
   std::size_t cache_bytes = 100U << 20U;  ///< kernel-row cache budget (raised to two full rows)
   bool shrinking = true;                  ///< libsvm -h
   std::int64_t max_iterations = 0;        ///< 0: libsvm's default max(10^7, 100 l)
+  /// Optional precomputed kernel matrix of a superset of the samples (shared by many runs, e.g. a
+  /// cross-validation) and the table row of each sample (x.rows() entries); its gamma must be `gamma`.
+  /// Both null: the solver computes kernel rows from x. The result is bit-identical either way (see
+  /// rbf_kernel_table.hpp); only the work differs.
+  const detail::RbfKernelTable* kernel_table = nullptr;
+  const std::vector<Eigen::Index>* kernel_rows = nullptr;
 };
 
 struct SmoResult {
@@ -80,7 +88,7 @@ class SmoSolver {
             const SmoOptions& opt)
       : l_(static_cast<std::size_t>(x.rows())),
         opt_(opt),
-        x_(x),
+        table_(opt.kernel_table),
         y_(l_),
         alpha_(l_, 0.0),
         g_(l_),
@@ -88,12 +96,16 @@ class SmoSolver {
         status_(l_, kLower),
         active_set_(l_),
         qd_(l_, 1.0),
-        tmp_(static_cast<Eigen::Index>(l_)),
+        tmp_(static_cast<Eigen::Index>(l_) + 1),
         cache_(l_, opt.cache_bytes) {
     for (std::size_t i = 0; i < l_; ++i) {
       y_[i] = static_cast<signed char>(y(static_cast<Eigen::Index>(i)) > 0 ? 1 : -1);
       active_set_[i] = i;
     }
+    if (table_ != nullptr)
+      table_row_ = *opt.kernel_rows;
+    else
+      x_ = x;
     c_pos_ = opt.c * opt.positive_weight;
     c_neg_ = opt.c * opt.negative_weight;
     active_size_ = l_;
@@ -149,6 +161,7 @@ class SmoSolver {
   enum Status : unsigned char { kLower, kUpper, kFree };
   static constexpr double kTau = 1e-12;  // libsvm TAU: guards a non-positive a_ij
   static constexpr double kInf = std::numeric_limits<double>::infinity();
+  static constexpr double kSkipMargin = 1.0 - 0x1p-40;
 
   [[nodiscard]] double c_of(std::size_t i) const { return y_[i] > 0 ? c_pos_ : c_neg_; }
   void update_status(std::size_t i) {
@@ -170,10 +183,15 @@ class SmoSolver {
     if (have < len) {
       const Eigen::Index a = static_cast<Eigen::Index>(have);
       const Eigen::Index n = static_cast<Eigen::Index>(len - have);
-      const auto xi = x_.row(static_cast<Eigen::Index>(i));
-      tmp_.head(n) = -opt_.gamma * (x_.middleRows(a, n).rowwise() - xi).rowwise().squaredNorm().array();
-      tmp_.head(n) = tmp_.head(n).exp();
       const double yi = y_[i];
+      if (table_ != nullptr) {
+        // The same doubles rbf_kernel_row() gives below, read instead of recomputed.
+        const double* k_i = table_->row(table_row_[i]);
+        for (std::size_t k = have; k < len; ++k)
+          row[k] = yi * static_cast<double>(y_[k]) * k_i[table_row_[k]];
+        return row;
+      }
+      rbf_kernel_row(x_.middleRows(a, n), x_.row(static_cast<Eigen::Index>(i)), opt_.gamma, tmp_);
       for (Eigen::Index k = 0; k < n; ++k)
         row[a + k] = yi * static_cast<double>(y_[have + static_cast<std::size_t>(k)]) * tmp_(k);
     }
@@ -188,7 +206,10 @@ class SmoSolver {
     std::swap(alpha_[i], alpha_[j]);
     std::swap(active_set_[i], active_set_[j]);
     std::swap(g_bar_[i], g_bar_[j]);
-    x_.row(static_cast<Eigen::Index>(i)).swap(x_.row(static_cast<Eigen::Index>(j)));
+    if (table_ != nullptr)
+      std::swap(table_row_[i], table_row_[j]);
+    else
+      x_.row(static_cast<Eigen::Index>(i)).swap(x_.row(static_cast<Eigen::Index>(j)));
     // qd_ is 1 for every RBF sample; nothing to swap.
   }
 
@@ -216,31 +237,33 @@ class SmoSolver {
       i = static_cast<std::size_t>(gmax_idx);
       q_i = get_q(i, active_size_);
     }
+    // libsvm's obj_diff <= obj_diff_min, without the division for the many j that lose by far: with
+    // gd2 < |min| quad (1 - 2^-40) (each product rounds by < 2^-52), gd2 / quad < |min| (1 - 2^-41)
+    // exactly, so the rounded -gd2 / quad is strictly above obj_diff_min and would not be taken. The
+    // selected pair, ties included, is libsvm's.
+    auto consider = [&](std::size_t j, double grad_diff, double quad) {
+      const double gd2 = grad_diff * grad_diff;
+      if (quad > 0) {
+        const double bound = -obj_diff_min * quad * kSkipMargin;
+        if (bound < kInf && gd2 < bound) return;
+      }
+      const double obj_diff = -gd2 / (quad > 0 ? quad : kTau);
+      if (obj_diff <= obj_diff_min) {
+        gmin_idx = static_cast<std::ptrdiff_t>(j);
+        obj_diff_min = obj_diff;
+      }
+    };
     for (std::size_t j = 0; j < active_size_; ++j) {
       if (y_[j] > 0) {
         if (!lower(j)) {
           const double grad_diff = gmax + g_[j];
           if (g_[j] >= gmax2) gmax2 = g_[j];
-          if (grad_diff > 0) {
-            const double quad = qd_[i] + qd_[j] - 2.0 * y_[i] * q_i[j];
-            const double obj_diff = -(grad_diff * grad_diff) / (quad > 0 ? quad : kTau);
-            if (obj_diff <= obj_diff_min) {
-              gmin_idx = static_cast<std::ptrdiff_t>(j);
-              obj_diff_min = obj_diff;
-            }
-          }
+          if (grad_diff > 0) consider(j, grad_diff, qd_[i] + qd_[j] - 2.0 * y_[i] * q_i[j]);
         }
       } else if (!upper(j)) {
         const double grad_diff = gmax - g_[j];
         if (-g_[j] >= gmax2) gmax2 = -g_[j];
-        if (grad_diff > 0) {
-          const double quad = qd_[i] + qd_[j] + 2.0 * y_[i] * q_i[j];
-          const double obj_diff = -(grad_diff * grad_diff) / (quad > 0 ? quad : kTau);
-          if (obj_diff <= obj_diff_min) {
-            gmin_idx = static_cast<std::ptrdiff_t>(j);
-            obj_diff_min = obj_diff;
-          }
-        }
+        if (grad_diff > 0) consider(j, grad_diff, qd_[i] + qd_[j] + 2.0 * y_[i] * q_i[j]);
       }
     }
     if (gmax + gmax2 < opt_.epsilon || gmin_idx == -1) return false;
@@ -435,8 +458,11 @@ class SmoSolver {
   std::size_t l_;
   SmoOptions opt_;
   // Samples in the current permuted order (libsvm swaps its x pointers; we swap the d values), row
-  // major so a kernel row is a contiguous sweep.
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> x_;
+  // major so a kernel row is a contiguous sweep. Empty when a kernel table is used; then table_row_
+  // holds each (permuted) sample's table row instead.
+  RowMajorSamples x_;
+  const RbfKernelTable* table_ = nullptr;
+  std::vector<Eigen::Index> table_row_;
   std::vector<signed char> y_;
   std::vector<double> alpha_;
   std::vector<double> g_;
@@ -482,6 +508,21 @@ inline SmoResult train_csvc(const Eigen::Ref<const Eigen::MatrixXd>& x,
   if (n_pos == 0 || n_pos == y.size())
     throw InvalidArgument(std::string("train_csvc: all ") + std::to_string(y.size()) + " labels are " +
                           (n_pos == 0 ? "-1" : "+1") + "; both classes are needed");
+  if ((options.kernel_table == nullptr) != (options.kernel_rows == nullptr))
+    throw InvalidArgument("train_csvc: a kernel table needs its row indices and vice versa");
+  if (options.kernel_table != nullptr) {
+    if (options.kernel_table->gamma() != options.gamma)
+      throw InvalidArgument(
+          "train_csvc: kernel table of gamma=" + std::to_string(options.kernel_table->gamma()) +
+          " for a problem of gamma=" + std::to_string(options.gamma));
+    if (static_cast<Eigen::Index>(options.kernel_rows->size()) != x.rows())
+      throw InvalidArgument("train_csvc: " + std::to_string(x.rows()) + " samples but " +
+                            std::to_string(options.kernel_rows->size()) + " kernel-table rows");
+    for (const Eigen::Index r : *options.kernel_rows)
+      if (r < 0 || r >= options.kernel_table->rows())
+        throw InvalidArgument("train_csvc: kernel-table row " + std::to_string(r) + " outside [0, " +
+                              std::to_string(options.kernel_table->rows()) + ")");
+  }
   detail::SmoSolver solver(x, y, options);
   return solver.solve();
 }

@@ -16,6 +16,7 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstddef>
@@ -23,6 +24,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <numeric>
 #include <set>
@@ -33,6 +35,7 @@
 #include "imupose/core/error.hpp"
 #include "imupose/core/standardizer.hpp"
 #include "imupose/learn/detail/parallel_for.hpp"
+#include "imupose/learn/detail/rbf_kernel_table.hpp"
 #include "imupose/learn/svm_training.hpp"
 
 namespace imupose {
@@ -66,6 +69,11 @@ struct SvmTrainOptions {
   std::size_t cv_max_frames = 3000;
   double epsilon = 1e-3;
   std::size_t cache_bytes = 200U << 20U;  ///< total over all threads
+  /// Cross-validation computes the kernel matrix of its frames once per gamma and shares it across
+  /// folds, C values and classes (rbf_kernel_table.hpp; bit-identical results) when it takes at most
+  /// this many bytes (cv frames^2 doubles: 3000 frames = 72 MB); larger, or 0: every SMO run computes
+  /// its kernel rows itself. One table exists at a time.
+  std::size_t cv_kernel_table_bytes = 256U << 20U;
   bool shrinking = true;
   std::int64_t max_iterations = 0;  ///< per binary problem; 0: libsvm default
   unsigned threads = 0;             ///< 0: hardware concurrency
@@ -179,7 +187,7 @@ inline CvOutcome run_cross_validation(const Eigen::MatrixXd& z, const Eigen::Vec
       if (SvmModel::argmax(out.decision[g].row(i).transpose()) == label(i)) ++correct;
     return static_cast<double>(correct) / static_cast<double>(l);
   };
-  parallel_for(tasks, threads, [&](std::size_t task) {
+  auto run_task = [&](std::size_t task, const RbfKernelTable* table) {
     const std::size_t g = task / static_cast<std::size_t>(folds);
     const int f = static_cast<int>(task % static_cast<std::size_t>(folds));
     std::vector<Eigen::Index> train_rows;
@@ -200,6 +208,8 @@ inline CvOutcome run_cross_validation(const Eigen::MatrixXd& z, const Eigen::Vec
       o.shrinking = opt.shrinking;
       o.max_iterations = opt.max_iterations;
       o.threads = 1;
+      o.kernel_table = table;
+      o.kernel_rows = table != nullptr ? &train_rows : nullptr;
       OneVsAllReport rep;
       const SvmModel m = train_one_vs_all(zt, lt, class_names, o, &rep);
       SvmWorkspace ws = m.workspace();
@@ -214,7 +224,32 @@ inline CvOutcome run_cross_validation(const Eigen::MatrixXd& z, const Eigen::Vec
     ++progress.done;
     if (++folds_done[g] == folds) progress.best_accuracy = std::max(progress.best_accuracy, accuracy_of(g));
     if (opt.progress) opt.progress(progress);
-  });
+  };
+  auto run_batch = [&](const std::vector<std::size_t>& batch, const RbfKernelTable* table) {
+    parallel_for(batch.size(), threads, [&](std::size_t t) { run_task(batch[t], table); });
+  };
+  // One gamma at a time: its kernel table (when it fits the budget) serves every C, fold and class of
+  // that gamma. Within a gamma the largest C goes first: those problems take the most SMO iterations,
+  // and starting them first balances the threads at the end of the batch.
+  std::vector<double> gammas;
+  for (const auto& p : pairs)
+    if (std::find(gammas.begin(), gammas.end(), p.second) == gammas.end()) gammas.push_back(p.second);
+  const bool use_table = opt.cv_kernel_table_bytes > 0 &&
+                         RbfKernelTable::bytes_for(static_cast<std::size_t>(l)) <= opt.cv_kernel_table_bytes;
+  for (const double gamma : gammas) {
+    std::vector<std::size_t> batch;
+    for (std::size_t g = 0; g < pairs.size(); ++g)
+      if (pairs[g].second == gamma)
+        for (int f = 0; f < folds; ++f)
+          batch.push_back(g * static_cast<std::size_t>(folds) + static_cast<std::size_t>(f));
+    std::stable_sort(batch.begin(), batch.end(), [&](std::size_t a, std::size_t b) {
+      return pairs[a / static_cast<std::size_t>(folds)].first >
+             pairs[b / static_cast<std::size_t>(folds)].first;
+    });
+    std::unique_ptr<const RbfKernelTable> table;
+    if (use_table) table = std::make_unique<const RbfKernelTable>(z, gamma, threads);
+    run_batch(batch, table.get());
+  }
   for (std::size_t g = 0; g < pairs.size(); ++g) {
     SvmGridPoint p;
     p.c = pairs[g].first;

@@ -134,6 +134,9 @@ struct OneVsAllOptions {
   bool shrinking = true;
   std::int64_t max_iterations = 0;
   unsigned threads = 1;  ///< machines trained in parallel (0: hardware concurrency)
+  /// Optional shared kernel matrix and the table row of each frame of `z` (see SmoOptions).
+  const detail::RbfKernelTable* kernel_table = nullptr;
+  const std::vector<Eigen::Index>* kernel_rows = nullptr;
 };
 
 /// Trains N one-vs-all machines on already standardised features `z` (rows = frames) with labels in
@@ -165,6 +168,8 @@ inline SvmModel train_one_vs_all(const Eigen::Ref<const Eigen::MatrixXd>& z,
   so.cache_bytes = opt.cache_bytes / threads;
   so.shrinking = opt.shrinking;
   so.max_iterations = opt.max_iterations;
+  so.kernel_table = opt.kernel_table;
+  so.kernel_rows = opt.kernel_rows;
   std::vector<SmoResult> results(static_cast<std::size_t>(n_classes));
   std::vector<Eigen::VectorXi> ys(static_cast<std::size_t>(n_classes));
   detail::parallel_for(static_cast<std::size_t>(n_classes), threads, [&](std::size_t k) {

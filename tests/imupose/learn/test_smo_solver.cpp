@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "support/svm_test_support.hpp"
 
@@ -79,6 +80,14 @@ INSTANTIATE_TEST_SUITE_P(Grid, SmoKkt,
                                            KktCase{100, 2, 1e-3, true}, KktCase{0.05, 0.1, 1e-3, true},
                                            KktCase{10, 0.25, 1e-5, true}, KktCase{1000, 5, 1e-2, false}));
 
+void expect_bit_identical(const SmoResult& a, const SmoResult& b) {
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(a.b, b.b);
+  EXPECT_EQ(a.objective, b.objective);
+  EXPECT_EQ(a.final_violation, b.final_violation);
+  EXPECT_TRUE((a.alpha.array() == b.alpha.array()).all());
+}
+
 TEST(SmoSolver, DeterministicBitIdentical) {
   const auto data = make_clusters(4, 60, 5, 1.0, 3);
   const Eigen::VectorXi y = one_vs_all(data.label, 2);
@@ -86,11 +95,7 @@ TEST(SmoSolver, DeterministicBitIdentical) {
   opt.c = 5;
   opt.gamma = 0.3;
   const SmoResult a = train_csvc(data.x, y, opt);
-  const SmoResult b = train_csvc(data.x, y, opt);
-  EXPECT_EQ(a.iterations, b.iterations);
-  EXPECT_EQ(a.b, b.b);
-  EXPECT_EQ(a.objective, b.objective);
-  EXPECT_TRUE((a.alpha.array() == b.alpha.array()).all());
+  expect_bit_identical(a, train_csvc(data.x, y, opt));
 }
 
 TEST(SmoSolver, TinyCacheGivesTheSameSolutionAsALargeOne) {
@@ -104,10 +109,54 @@ TEST(SmoSolver, TinyCacheGivesTheSameSolutionAsALargeOne) {
   opt.cache_bytes = 1U << 30U;
   const SmoResult large = train_csvc(data.x, y, opt);
   // Kernel entries are pure functions of the two samples, so caching cannot change any arithmetic.
-  EXPECT_EQ(tiny.iterations, large.iterations);
-  EXPECT_EQ(tiny.b, large.b);
-  EXPECT_EQ(tiny.objective, large.objective);
-  EXPECT_TRUE((tiny.alpha.array() == large.alpha.array()).all());
+  expect_bit_identical(tiny, large);
+}
+
+TEST(SmoSolver, SharedKernelTableGivesTheBitIdenticalSolution) {
+  // The table covers a superset of the training samples, which are a shuffled subset of it (as a
+  // cross-validation fold is): the solver must compute on exactly the doubles it would compute itself.
+  const auto data = make_clusters(3, 90, 7, 1.2, 21);
+  std::vector<Eigen::Index> rows;
+  for (Eigen::Index i = data.x.rows() - 1; i >= 0; i -= 1 + (i % 3 == 0 ? 1 : 0)) rows.push_back(i);
+  Eigen::MatrixXd x(static_cast<Eigen::Index>(rows.size()), data.x.cols());
+  Eigen::VectorXi label(x.rows());
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    x.row(static_cast<Eigen::Index>(r)) = data.x.row(rows[r]);
+    label(static_cast<Eigen::Index>(r)) = data.label(rows[r]);
+  }
+  const Eigen::VectorXi y = one_vs_all(label, 1);
+  SmoOptions opt;
+  opt.c = 30;
+  opt.gamma = 0.4;
+  opt.cache_bytes = 1;  // rows are rebuilt (and swapped by shrinking) over and over
+  const SmoResult computed = train_csvc(x, y, opt);
+  const detail::RbfKernelTable table(data.x, opt.gamma, 2);
+  opt.kernel_table = &table;
+  opt.kernel_rows = &rows;
+  const SmoResult shared = train_csvc(x, y, opt);
+  EXPECT_GT(computed.iterations, 50);
+  expect_bit_identical(computed, shared);
+}
+
+TEST(SmoSolver, RejectsAnInconsistentKernelTable) {
+  const auto data = make_clusters(2, 20, 3, 1.0, 8);
+  const Eigen::VectorXi y = one_vs_all(data.label, 0);
+  const detail::RbfKernelTable table(data.x, 0.5, 1);
+  std::vector<Eigen::Index> rows(static_cast<std::size_t>(data.x.rows()));
+  for (std::size_t r = 0; r < rows.size(); ++r) rows[r] = static_cast<Eigen::Index>(r);
+  SmoOptions opt;
+  opt.gamma = 0.5;
+  opt.kernel_table = &table;
+  EXPECT_THROW(train_csvc(data.x, y, opt), InvalidArgument) << "table without rows";
+  opt.kernel_rows = &rows;
+  EXPECT_NO_THROW(train_csvc(data.x, y, opt));
+  opt.gamma = 0.25;
+  EXPECT_THROW(train_csvc(data.x, y, opt), InvalidArgument) << "table of another gamma";
+  opt.gamma = 0.5;
+  rows.back() = data.x.rows();
+  EXPECT_THROW(train_csvc(data.x, y, opt), InvalidArgument) << "row outside the table";
+  rows.pop_back();
+  EXPECT_THROW(train_csvc(data.x, y, opt), InvalidArgument) << "one row per sample";
 }
 
 TEST(SmoSolver, ShrinkingOnAndOffReachTheSameOptimum) {

@@ -136,6 +136,35 @@ TEST(TrainSvm, ThreadCountDoesNotChangeTheResult) {
   EXPECT_EQ(one.model.platt_b, many.model.platt_b);
 }
 
+TEST(TrainSvm, SharedKernelTableDoesNotChangeTheResult) {
+  const auto data = make_clusters(4, 70, 5, 1.1, 17);
+  SvmTrainOptions o = small_grid();
+  o.c_grid = {0.5, 20};
+  o.gamma_grid = {0.1, 0.3, 1.0};
+  o.threads = 2;
+  o.probability = true;
+  o.cv_kernel_table_bytes = 0;  // every SMO run computes its own kernel rows
+  const SvmTrainResult computed = train_svm(data.x, data.label, names(4), o);
+  o.cv_kernel_table_bytes = SvmTrainOptions{}.cv_kernel_table_bytes;
+  const SvmTrainResult shared = train_svm(data.x, data.label, names(4), o);
+  ASSERT_EQ(computed.report.grid.size(), 6U);
+  ASSERT_EQ(shared.report.grid.size(), 6U);
+  for (std::size_t g = 0; g < 6; ++g) {
+    EXPECT_EQ(computed.report.grid[g].accuracy, shared.report.grid[g].accuracy) << g;
+    EXPECT_EQ(computed.report.grid[g].iterations, shared.report.grid[g].iterations) << g;
+  }
+  EXPECT_EQ(computed.report.chosen_c, shared.report.chosen_c);
+  EXPECT_EQ(computed.report.chosen_gamma, shared.report.chosen_gamma);
+  ASSERT_EQ(computed.report.platt.size(), shared.report.platt.size());
+  for (std::size_t k = 0; k < computed.report.platt.size(); ++k) {
+    EXPECT_EQ(computed.report.platt[k].a, shared.report.platt[k].a);
+    EXPECT_EQ(computed.report.platt[k].b, shared.report.platt[k].b);
+  }
+  EXPECT_TRUE(computed.model.support_vectors == shared.model.support_vectors);
+  EXPECT_TRUE(computed.model.coefficients == shared.model.coefficients);
+  EXPECT_TRUE(computed.model.bias == shared.model.bias);
+}
+
 TEST(TrainSvm, PlattSigmoidsIncreaseWithTheDecisionValue) {
   const auto data = make_clusters(3, 50, 3, 1.0, 8);
   SvmTrainOptions o = small_grid();
