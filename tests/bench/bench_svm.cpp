@@ -19,6 +19,7 @@
 #include "imupose/core/standardizer.hpp"
 #include "imupose/learn/estimator.hpp"
 #include "imupose/learn/gp_training.hpp"
+#include "imupose/learn/svm_cross_validation.hpp"
 #include "imupose/learn/svm_training.hpp"
 
 namespace {
@@ -122,6 +123,38 @@ void BM_TrainSixOneVsAll(benchmark::State& state) {
   state.SetLabel(d.source);
 }
 BENCHMARK(BM_TrainSixOneVsAll)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3);
+
+// Cross-validated training (2 C x 2 gamma, 3 folds, 1 thread) on an even stride of about 2400 frames
+// (2571 of the generated 18000), with one shared kernel table per gamma (arg 1) or kernel rows
+// computed in every solver (arg 0). The results are bit-identical, so the difference is the repeated
+// distance and exponential work alone.
+void BM_CrossValidate(benchmark::State& state) {
+  const BenchData& d = data();
+  const Eigen::Index stride = std::max<Eigen::Index>(1, d.train_x.rows() / 2400);
+  Eigen::MatrixXd x(d.train_x.rows() / stride, d.train_x.cols());
+  Eigen::VectorXi label(x.rows());
+  for (Eigen::Index i = 0; i < x.rows(); ++i) {
+    x.row(i) = d.train_x.row(i * stride);
+    label(i) = d.train_label(i * stride);
+  }
+  imupose::SvmTrainOptions o;
+  o.standardize = false;  // already standardised
+  o.c_grid = {1, 30};
+  o.gamma_grid = {0.05, 0.5};
+  o.folds = 3;
+  o.threads = 1;
+  o.cv_kernel_table_bytes = state.range(0) != 0 ? imupose::SvmTrainOptions{}.cv_kernel_table_bytes : 0;
+  imupose::SvmTrainResult r;
+  for (auto _ : state) {
+    r = imupose::train_svm(x, label, class_names(d.classes), o);
+    benchmark::DoNotOptimize(r.model.bias.data());
+  }
+  state.counters["cv_accuracy"] = r.report.cv_accuracy;
+  state.counters["kernel_table"] = state.range(0);
+  state.counters["frames"] = static_cast<double>(x.rows());
+  state.SetLabel(d.source);
+}
+BENCHMARK(BM_CrossValidate)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(1)->Repetitions(3);
 
 // Per-frame classification with a given number of support vectors (union), 6 classes, d = 8.
 void BM_ClassifyFrame(benchmark::State& state) {
