@@ -163,6 +163,9 @@ class SmoSolver {
   static constexpr double kInf = std::numeric_limits<double>::infinity();
   static constexpr double kSkipMargin = 1.0 - 0x1p-40;
 
+  static Eigen::Map<Eigen::ArrayXd> column(std::vector<double>& v, Eigen::Index n) { return {v.data(), n}; }
+  static Eigen::Map<const Eigen::ArrayXd> column(const double* p, Eigen::Index n) { return {p, n}; }
+
   [[nodiscard]] double c_of(std::size_t i) const { return y_[i] > 0 ? c_pos_ : c_neg_; }
   void update_status(std::size_t i) {
     if (alpha_[i] >= c_of(i))
@@ -335,7 +338,10 @@ class SmoSolver {
     }
     const double dai = ai - old_ai;
     const double daj = aj - old_aj;
-    for (std::size_t k = 0; k < active_size_; ++k) g_[k] += q_i[k] * dai + q_j[k] * daj;
+    // Element-wise g_k + (Q_ik dai + Q_jk daj) in packets: the same operations per entry as libsvm's
+    // loop, which the compiler leaves scalar (it cannot rule out aliasing).
+    const auto active = static_cast<Eigen::Index>(active_size_);
+    column(g_, active) += column(q_i, active) * dai + column(q_j, active) * daj;
 
     const bool ui = upper(i);
     const bool uj = upper(j);
@@ -344,12 +350,12 @@ class SmoSolver {
     if (ui != upper(i)) {
       const double* qi_full = get_q(i, l_);
       const double s = ui ? -c_i : c_i;
-      for (std::size_t k = 0; k < l_; ++k) g_bar_[k] += s * qi_full[k];
+      column(g_bar_, static_cast<Eigen::Index>(l_)) += s * column(qi_full, static_cast<Eigen::Index>(l_));
     }
     if (uj != upper(j)) {
       const double* qj_full = get_q(j, l_);
       const double s = uj ? -c_j : c_j;
-      for (std::size_t k = 0; k < l_; ++k) g_bar_[k] += s * qj_full[k];
+      column(g_bar_, static_cast<Eigen::Index>(l_)) += s * column(qj_full, static_cast<Eigen::Index>(l_));
     }
   }
 
