@@ -17,7 +17,8 @@
 // kernel_exp_fma_lanes is a second AVX2 exp for the per-frame kernel expansions
 // (kernel_expansion.hpp), where exp is most of the work: no division (Eigen's Padé form divides, and a
 // four-lane division issues only every ~8 cycles), so about twice the throughput, within 2 ulps of
-// std::exp like the one above but not bitwise Eigen's. Same clamp and flush.
+// std::exp like the one above but not bitwise Eigen's. The same flush, decided on the exponent (below
+// ln(1e-300)) rather than on the value, so that it also replaces the clamp at -700.
 #pragma once
 
 #include <Eigen/Core>
@@ -92,16 +93,24 @@ __attribute__((target("avx2,fma"))) inline __m256d polynomial_pair(__m256d r, do
   return _mm256_fmadd_pd(_mm256_set1_pd(b), r, _mm256_set1_pd(a));
 }
 
-/// Four lanes of exp(x), clamped at -700 and flushed below 1e-300 as kernel_exp, and clamped at 709
-/// above (exp(709) ≈ 8e307, still finite). x = n·ln2 + r with n = round(x/ln2) (the 1.5·2^52 shift
-/// rounds to nearest and leaves n in the low mantissa bits) and r reduced in two steps (Cephes' split
-/// of ln2: n·C1 is exact, so x − n·C1 is too); e^r = 1 + r + r²·Q(r) on |r| ≤ ln2/2 with Q the Taylor
-/// polynomial up to r^13/13! (truncation error r^14/14! < 5e-18), evaluated in Estrin's scheme: a
-/// dependency chain of 6 FMAs instead of Horner's 13, which keeps more lanes in flight; the 1 is added
-/// last, so the result carries about one rounding. Then 2^n goes into the exponent bits (n ∈ [-1010,
-/// 1023] keeps the result normal). Only called when the CPU has AVX2 and FMA.
-__attribute__((target("avx2,fma"))) inline __m256d kernel_exp_fma_lanes(__m256d x) noexcept {
-  x = _mm256_min_pd(_mm256_max_pd(x, _mm256_set1_pd(kKernelExpClampBelow)), _mm256_set1_pd(709.0));
+/// Exponents below this give exactly 0 in kernel_exp_fma_lanes: ln(1e-300) lifted by 1e-10, so that
+/// every value it returns is at least kKernelExpFlushBelow despite exp's rounding (the flush of
+/// kernel_exp on the value itself, moved to the input where it is one comparison and lets the
+/// polynomial skip the clamp below).
+inline constexpr double kKernelExpFlushExponent = -690.7755278981;
+
+/// kernel_exp_fma_lanes for x <= 709, which the caller guarantees (the kernel expansion clamps its
+/// exponents at min(o, 709) anyway, so that one min does both). x = n·ln2 + r with n = round(x/ln2)
+/// (the 1.5·2^52 shift rounds to nearest and leaves n in the low mantissa bits) and r reduced in two
+/// steps (Cephes' split of ln2: n·C1 is exact, so x − n·C1 is too); e^r = 1 + r + r²·Q(r) on
+/// |r| <= ln2/2 with Q the Taylor polynomial up to r^13/13! (truncation error r^14/14! < 5e-18),
+/// evaluated in Estrin's scheme as q0 + r⁴(q1 + r⁴ q2): a dependency chain of 6 FMAs instead of
+/// Horner's 13, which keeps more lanes in flight; the 1 is added last, so the result carries about
+/// one rounding. Then 2^n goes into the exponent bits (n in [-997, 1023] above the flush keeps the
+/// result normal). Lanes below kKernelExpFlushExponent, or NaN, are 0 whatever the arithmetic made of
+/// them (no clamp below: their garbage is masked, never used).
+__attribute__((target("avx2,fma"))) inline __m256d kernel_exp_fma_lanes_bounded(__m256d x) noexcept {
+  const __m256d flushed = _mm256_cmp_pd(x, _mm256_set1_pd(kKernelExpFlushExponent), _CMP_NGE_UQ);
   const __m256d shift = _mm256_set1_pd(6755399441055744.0);  // 1.5·2^52
   const __m256d shifted = _mm256_fmadd_pd(x, _mm256_set1_pd(1.4426950408889634073599), shift);
   const __m256d n = _mm256_sub_pd(shifted, shift);
@@ -109,21 +118,28 @@ __attribute__((target("avx2,fma"))) inline __m256d kernel_exp_fma_lanes(__m256d 
   r = _mm256_fnmadd_pd(n, _mm256_set1_pd(1.42860682030941723212e-6), r);
   const __m256d r2 = _mm256_mul_pd(r, r);
   const __m256d r4 = _mm256_mul_pd(r2, r2);
-  const __m256d r8 = _mm256_mul_pd(r4, r4);
-  // Q(r) = Σ_{k=2..13} r^(k-2)/k! = q0 + q1·r⁴ + q2·r⁸, each q a cubic of two pairs.
+  // Q(r) = Σ_{k=2..13} r^(k-2)/k! = q0 + r⁴(q1 + r⁴ q2), each q a cubic of two pairs.
   const __m256d q0 =
       _mm256_fmadd_pd(polynomial_pair(r, 1.0 / 24, 1.0 / 120), r2, polynomial_pair(r, 1.0 / 2, 1.0 / 6));
   const __m256d q1 = _mm256_fmadd_pd(polynomial_pair(r, 1.0 / 40320, 1.0 / 362880), r2,
                                      polynomial_pair(r, 1.0 / 720, 1.0 / 5040));
   const __m256d q2 = _mm256_fmadd_pd(polynomial_pair(r, 1.0 / 479001600, 1.0 / 6227020800), r2,
                                      polynomial_pair(r, 1.0 / 3628800, 1.0 / 39916800));
-  const __m256d q = _mm256_fmadd_pd(q2, r8, _mm256_fmadd_pd(q1, r4, q0));
+  const __m256d q = _mm256_fmadd_pd(_mm256_fmadd_pd(q2, r4, q1), r4, q0);
   const __m256d p = _mm256_add_pd(_mm256_set1_pd(1.0), _mm256_fmadd_pd(r2, q, r));
   // The low 12 bits of `shifted` are n (two's complement): shifted to the exponent field and added to
   // e^r's bits they multiply it by 2^n.
   const __m256i scale = _mm256_slli_epi64(_mm256_castpd_si256(shifted), 52);
   const __m256d out = _mm256_castsi256_pd(_mm256_add_epi64(_mm256_castpd_si256(p), scale));
-  return _mm256_andnot_pd(_mm256_cmp_pd(out, _mm256_set1_pd(kKernelExpFlushBelow), _CMP_LT_OQ), out);
+  return _mm256_andnot_pd(flushed, out);
+}
+
+/// Four lanes of exp(x), flushed to 0 like kernel_exp (values below 1e-300 never appear: exponents
+/// below kKernelExpFlushExponent give 0) and clamped at 709 above (exp(709) ≈ 8e307, still finite):
+/// kernel_exp_fma_lanes_bounded after the clamp. Within 2 ulps of std::exp. Only called when the CPU
+/// has AVX2 and FMA.
+__attribute__((target("avx2,fma"))) inline __m256d kernel_exp_fma_lanes(__m256d x) noexcept {
+  return kernel_exp_fma_lanes_bounded(_mm256_min_pd(_mm256_set1_pd(709.0), x));
 }
 #endif
 

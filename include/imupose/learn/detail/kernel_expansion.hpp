@@ -8,20 +8,28 @@
 //  - the centres pre-scaled, u_i = s ∘ X_i, in blocks of four: block b holds u_{4b+l, f} at
 //    [b·4d + 4f + l], so the four lanes of one feature are one load and a block one sequential read;
 //    with them o − |u_i|², for the expanded exponent of the AVX2 path;
-//  - C transposed, D rows of n4 (n rounded up to four) consecutive values, so each output's dot product
-//    streams one row;
+//  - C by centre: row i holds C_i's D values, padded to a multiple of four, in panels of at most 36
+//    outputs (nine four-lane vectors; D = 35 is one panel), each panel n4 rows (n rounded up to four)
+//    one after the other. The outputs are then f += k_i · C_i: one kernel value broadcast against
+//    nine accumulators that stay in registers while C streams past once, read in order;
 // padded with zero centres and zero coefficients (the padded kernel values add nothing), 64-byte aligned.
-// evaluate() works through the centres in chunks of kChunk: exponents and exp into a chunk buffer on
-// the stack, then the D dot products over the chunk, so the kernel values never leave L1; a chunk whose
-// kernel values are all 0 (far from every centre) skips its dot products.
+// evaluate() works through the centres in chunks of kChunk, the kernel values of a chunk in a buffer on
+// the stack (they never leave L1).
 //
-// On AVX2+FMA CPUs (portable x86-64 build) a chunk runs in four-lane FMAs: the exponent expanded as
-// o − |u_i|² − |q|² + 2 u_i·q (q = s ∘ z; one FMA per feature) and the division-free
-// kernel_exp_fma_lanes. Elsewhere the same chunks run in plain loops (which the compiler vectorises for
-// its target: SSE2, NEON, AVX2 in native builds) with the difference form Σ_f (u_if − q_f)² and Eigen's
-// exp. The two round differently (expansion, FMA, exp within 2 ulps, summation order); both are tested
-// against the straightforward Eigen expression, k_i to 1e-12 relative and f_j to 1e-12 of
-// Σ_i |C_ij| k_i, at unit-scale inputs (tests/imupose/learn/detail/test_kernel_expansion.cpp).
+// On AVX2+FMA CPUs (portable x86-64 build) the first panel is fused with the kernel values: each
+// iteration computes the exponents and exp of the next four centres and adds the current four rows,
+// so that the out-of-order core has exp's long dependency chain and the rows' independent FMAs side by
+// side. The exponent is expanded as o − |u_i|² − |q|² + u_i·2q (q = s ∘ z; one FMA per feature, the
+// first 12 features unrolled, the sum started from o − |u_i|² − |q|²), clamped at min(o, 709), then the
+// division-free kernel_exp_fma_lanes_bounded. Per frame at n = 500, d = 8, D = 35 that is about 8000
+// four-lane FMA-port operations (half of them the rows) and 180 KB read from L2 (C is 144 KB of it,
+// more than L1 holds), so the evaluation is bound by both together. Elsewhere the same chunks run in
+// plain loops (which the compiler vectorises for its target: SSE2, NEON, AVX2 in native builds) with
+// the difference form Σ_f (u_if − q_f)² and Eigen's exp, and a chunk whose kernel values are all 0
+// (far from every centre) skips its rows. The two round differently (expansion, FMA, exp within 2
+// ulps, summation order); both are tested against the straightforward Eigen expression, k_i to 1e-12
+// relative and f_j to 1e-12 of Σ_i |C_ij| k_i, at unit-scale inputs
+// (tests/imupose/learn/detail/test_kernel_expansion.cpp).
 #pragma once
 
 #include <Eigen/Core>
@@ -29,6 +37,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <new>
+#include <type_traits>
 #include <vector>
 
 #include "imupose/learn/detail/cpu_dispatch.hpp"
@@ -55,6 +64,12 @@ class PackedKernelExpansion {
   static constexpr Eigen::Index kLanes = 4;
   /// Centres per chunk: 2 KB of kernel values on the stack.
   static constexpr Eigen::Index kChunk = 256;
+  /// Four-lane accumulators per panel of outputs: nine, the kernel value and the loaded row fit
+  /// AVX2's sixteen registers (with the exponents of the blocks ahead).
+  static constexpr Eigen::Index kPanelVectors = 9;
+  static constexpr Eigen::Index kPanelWidth = kPanelVectors * kLanes;
+  /// Features of the AVX2 exponent unrolled (d <= 12 is 2-6 sensors' pitch and roll); more in a loop.
+  static constexpr Eigen::Index kUnrolledFeatures = 12;
 
   PackedKernelExpansion() = default;
   /// `centres` X (n×d), `scale` s (d), `offset` o, `coefficients` C (n×D). Sizes must agree (asserted).
@@ -68,8 +83,7 @@ class PackedKernelExpansion {
         offset_(offset),
         scale_(scale.data(), scale.data() + scale.size()),
         centres_(static_cast<std::size_t>(n4_ * d_), 0.0),
-        offset_minus_norms_(static_cast<std::size_t>(n4_), offset),
-        coefficients_(static_cast<std::size_t>(n4_ * outputs_), 0.0) {
+        offset_minus_norms_(static_cast<std::size_t>(n4_), offset) {
     eigen_assert(scale.size() == d_ && coefficients.rows() == n_);
     for (Eigen::Index i = 0; i < n_; ++i) {
       double norm = 0.0;
@@ -80,17 +94,27 @@ class PackedKernelExpansion {
       }
       offset_minus_norms_[static_cast<std::size_t>(i)] = offset - norm;
     }
-    for (Eigen::Index j = 0; j < outputs_; ++j)
+    for (Eigen::Index first = 0; first < outputs_; first += kPanelWidth) {
+      Panel panel;
+      panel.first_output = first;
+      panel.outputs = std::min(kPanelWidth, outputs_ - first);
+      panel.vectors = (panel.outputs + kLanes - 1) / kLanes;
+      panel.offset = static_cast<Eigen::Index>(coefficients_.size());
+      const Eigen::Index width = panel.vectors * kLanes;
+      coefficients_.resize(coefficients_.size() + static_cast<std::size_t>(n4_ * width), 0.0);
       for (Eigen::Index i = 0; i < n_; ++i)
-        coefficients_[static_cast<std::size_t>(j * n4_ + i)] = coefficients(i, j);
+        for (Eigen::Index j = 0; j < panel.outputs; ++j)
+          coefficients_[static_cast<std::size_t>(panel.offset + i * width + j)] = coefficients(i, first + j);
+      panels_.push_back(panel);
+    }
   }
 
   [[nodiscard]] Eigen::Index size() const noexcept { return n_; }
   [[nodiscard]] Eigen::Index dim() const noexcept { return d_; }
   [[nodiscard]] Eigen::Index outputs() const noexcept { return outputs_; }
 
-  /// out (D) = f(z); `scaled` (d) is scratch for s ∘ z; `kernel` (n), if not null, receives the k_i.
-  /// noexcept and allocation-free. Takes the AVX2 path when the CPU has it (detail/cpu_dispatch.hpp).
+  /// out (D) = f(z); `scaled` (d) is scratch for the scaled z; `kernel` (n), if not null, receives the
+  /// k_i. noexcept and allocation-free. Takes the AVX2 path when the CPU has it (detail/cpu_dispatch.hpp).
   void evaluate(const double* z, double* scaled, double* kernel, double* out) const noexcept {
 #ifdef IMUPOSE_AVX2_DISPATCH
     evaluate_on(cpu_has_avx2(), z, scaled, kernel, out);
@@ -112,32 +136,60 @@ class PackedKernelExpansion {
 #endif
 
  private:
+  /// Outputs [first_output, first_output + outputs) as `vectors` four-lane columns, rows of
+  /// 4·vectors values from coefficients_[offset].
+  struct Panel {
+    Eigen::Index first_output = 0;
+    Eigen::Index outputs = 0;
+    Eigen::Index vectors = 0;
+    Eigen::Index offset = 0;
+  };
+
+  /// The accumulators of one panel between chunks: `out`'s values, padded with zeros to the panel's
+  /// vectors (aligned for the four-lane loads).
+  struct PanelSums {
+    alignas(64) double values[kPanelWidth];
+    PanelSums(const Panel& panel, const double* out) noexcept {
+      std::fill(values, values + kPanelWidth, 0.0);
+      std::copy(out + panel.first_output, out + panel.first_output + panel.outputs, values);
+    }
+    void store(const Panel& panel, double* out) const noexcept {
+      std::copy(values, values + panel.outputs, out + panel.first_output);
+    }
+  };
+
+  /// Calls visit(std::integral_constant<int, V>) for V = vectors (0..kPanelVectors): the loops over a
+  /// panel's accumulators are then unrolled at compile time, so that they stay in registers.
+  template <int V = 0, class Visitor>
+  static void with_vectors(Eigen::Index vectors, Visitor&& visit) noexcept {
+    if constexpr (V < kPanelVectors) {
+      if (vectors != V) {
+        with_vectors<V + 1>(vectors, visit);
+        return;
+      }
+    }
+    visit(std::integral_constant<int, V>{});
+  }
+
   void evaluate_on(bool avx2, const double* z, double* scaled, double* kernel, double* out) const noexcept {
     double q_norm = 0.0;
     for (Eigen::Index f = 0; f < d_; ++f) {
-      scaled[f] = scale_[static_cast<std::size_t>(f)] * z[f];
-      q_norm += scaled[f] * scaled[f];
+      const double q = scale_[static_cast<std::size_t>(f)] * z[f];
+      q_norm += q * q;
+      // The AVX2 path's exponent takes u_i·2q (exact doubling), the portable one u_i − q.
+      scaled[f] = avx2 ? 2.0 * q : q;
     }
     for (Eigen::Index j = 0; j < outputs_; ++j) out[j] = 0.0;
     alignas(64) double k[kChunk];
     for (Eigen::Index start = 0; start < n4_; start += kChunk) {
       const Eigen::Index len = std::min(kChunk, n4_ - start);
-      bool any = false;
 #ifdef IMUPOSE_AVX2_DISPATCH
       if (avx2)
-        any = chunk_kernel_avx2(scaled, q_norm, start, len, k);
+        chunk_avx2(scaled, q_norm, start, len, k, out);
       else
 #endif
-        any = chunk_kernel_generic(scaled, start, len, k);
+        chunk_generic(scaled, start, len, k, out);
       if (kernel != nullptr) std::copy(k, k + std::min(len, n_ - start), kernel + start);
-      if (!any) continue;
-#ifdef IMUPOSE_AVX2_DISPATCH
-      if (avx2) {
-        chunk_dot_avx2(k, start, len, out);
-        continue;
-      }
-#endif
-      chunk_dot_generic(k, start, len, out);
     }
 #ifndef IMUPOSE_AVX2_DISPATCH
     (void)avx2;
@@ -147,6 +199,19 @@ class PackedKernelExpansion {
 
   [[nodiscard]] const double* block(Eigen::Index first) const noexcept {
     return centres_.data() + first * d_;  // first is a multiple of kLanes: block first/4 · 4d
+  }
+
+  [[nodiscard]] const double* rows(const Panel& panel, Eigen::Index first) const noexcept {
+    return coefficients_.data() + panel.offset + first * panel.vectors * kLanes;
+  }
+
+  void chunk_generic(const double* q, Eigen::Index start, Eigen::Index len, double* k,
+                     double* out) const noexcept {
+    if (!chunk_kernel_generic(q, start, len, k)) return;
+    for (const Panel& panel : panels_)
+      with_vectors(panel.vectors, [&](auto vectors) {
+        accumulate_rows_generic<decltype(vectors)::value>(panel, k, start, len, out);
+      });
   }
 
   /// k[0..len) for the centres from `start` (multiples of four); true if any value is not 0.
@@ -167,115 +232,169 @@ class PackedKernelExpansion {
     return any;
   }
 
-  void chunk_dot_generic(const double* k, Eigen::Index start, Eigen::Index len, double* out) const noexcept {
-    const Eigen::Map<const Eigen::VectorXd> kv(k, len);
-    for (Eigen::Index j = 0; j < outputs_; ++j)
-      out[j] += Eigen::Map<const Eigen::VectorXd>(coefficients_.data() + j * n4_ + start, len).dot(kv);
+  /// The panel's outputs += Σ_i k_i C_i over the chunk, four centres at a time (the sums, which need not
+  /// fit in registers, are then read and written once per four rows), with the panel width known at
+  /// compile time so that the loop over it vectorises.
+  template <int V>
+  void accumulate_rows_generic(const Panel& panel, const double* k, Eigen::Index start, Eigen::Index len,
+                               double* out) const noexcept {
+    constexpr int kWidth = V * static_cast<int>(kLanes);
+    PanelSums sums(panel, out);
+    const double* c = rows(panel, start);
+    for (Eigen::Index b = 0; b < len; b += kLanes, c += kLanes * kWidth)
+      for (int w = 0; w < kWidth; ++w)
+        sums.values[w] += (k[b] * c[w] + k[b + 1] * c[kWidth + w]) +
+                          (k[b + 2] * c[2 * kWidth + w] + k[b + 3] * c[3 * kWidth + w]);
+    sums.store(panel, out);
   }
 
 #ifdef IMUPOSE_AVX2_DISPATCH
-  /// As chunk_kernel_generic, with the exponent expanded as o − |u_i|² − |q|² + 2 u_i·q: one FMA per
-  /// feature instead of a subtraction and an FMA. Its rounding error grows with the norms, about
-  /// 4ε(|u_i|² + |q|²) absolute in the exponent (1e-13 relative in k_i at norms of 100, where the
-  /// difference form has 1e-15); rounding can only lift the exponent above o by as much, and it is
-  /// clamped there.
-  __attribute__((target("avx2,fma"))) bool chunk_kernel_avx2(const double* q, double q_norm,
-                                                             Eigen::Index start, Eigen::Index len,
-                                                             double* k) const noexcept {
-    const __m256d offset = _mm256_set1_pd(offset_);
-    const __m256d neg_q_norm = _mm256_set1_pd(-q_norm);
-    __m256d nonzero = _mm256_setzero_pd();
-    for (Eigen::Index b = 0; b < len; b += kLanes) {
-      const double* u = block(start + b);
-      // Two partial sums halve the dependency chain over the features.
-      __m256d dot0 = _mm256_setzero_pd();
-      __m256d dot1 = _mm256_setzero_pd();
-      Eigen::Index f = 0;
-      for (; f + 2 <= d_; f += 2) {
-        dot0 = _mm256_fmadd_pd(_mm256_load_pd(u + f * kLanes), _mm256_broadcast_sd(q + f), dot0);
-        dot1 = _mm256_fmadd_pd(_mm256_load_pd(u + (f + 1) * kLanes), _mm256_broadcast_sd(q + f + 1), dot1);
-      }
-      if (f < d_) dot0 = _mm256_fmadd_pd(_mm256_load_pd(u + f * kLanes), _mm256_broadcast_sd(q + f), dot0);
-      const __m256d base = _mm256_add_pd(_mm256_load_pd(offset_minus_norms_.data() + start + b), neg_q_norm);
-      const __m256d exponent =
-          _mm256_min_pd(_mm256_fmadd_pd(_mm256_add_pd(dot0, dot1), _mm256_set1_pd(2.0), base), offset);
-      const __m256d kv = kernel_exp_fma_lanes(exponent);
-      nonzero = _mm256_or_pd(nonzero, kv);
-      _mm256_store_pd(k + b, kv);
+  void chunk_avx2(const double* q2, double q_norm, Eigen::Index start, Eigen::Index len, double* k,
+                  double* out) const noexcept {
+    if (panels_.empty()) {
+      fused_rows_avx2<0>(Panel{}, q2, q_norm, start, len, k, out);
+      return;
     }
-    return _mm256_movemask_pd(_mm256_cmp_pd(nonzero, _mm256_setzero_pd(), _CMP_NEQ_UQ)) != 0;
+    with_vectors(panels_.front().vectors, [&](auto vectors) {
+      fused_rows_avx2<decltype(vectors)::value>(panels_.front(), q2, q_norm, start, len, k, out);
+    });
+    for (std::size_t p = 1; p < panels_.size(); ++p)
+      with_vectors(panels_[p].vectors, [&](auto vectors) {
+        accumulate_rows_avx2<decltype(vectors)::value>(panels_[p], k, start, len, out);
+      });
   }
 
-  __attribute__((target("avx2,fma"))) static double horizontal_sum(__m256d v) noexcept {
-    const __m128d s = _mm_add_pd(_mm256_castpd256_pd128(v), _mm256_extractf128_pd(v, 1));
-    return _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)));
+  __attribute__((target("avx2,fma"), always_inline)) static inline void add_feature_avx2(
+      const double* u, const double* q2, Eigen::Index f, __m256d& sum) noexcept {
+    sum = _mm256_fmadd_pd(_mm256_load_pd(u + f * kLanes), _mm256_broadcast_sd(q2 + f), sum);
   }
 
-  /// out[j..j+G) += the chunk's dot products of G consecutive outputs, in G four-lane accumulators.
-  template <int G>
-  __attribute__((target("avx2,fma"))) void dot_group_avx2(const double* k, Eigen::Index start,
-                                                          Eigen::Index len, Eigen::Index j,
-                                                          double* out) const noexcept {
-    const double* c = coefficients_.data() + j * n4_ + start;
-    // Unrolled, so that the G accumulators live in registers (GCC keeps a rolled array in memory).
-    __m256d acc[G];
-#pragma GCC unroll 12
-    for (int g = 0; g < G; ++g) acc[g] = _mm256_setzero_pd();
-    for (Eigen::Index i = 0; i < len; i += kLanes) {
-      const __m256d kv = _mm256_load_pd(k + i);
-#pragma GCC unroll 12
-      for (int g = 0; g < G; ++g) acc[g] = _mm256_fmadd_pd(_mm256_load_pd(c + g * n4_ + i), kv, acc[g]);
-    }
-#pragma GCC unroll 12
-    for (int g = 0; g < G; ++g) out[j + g] += horizontal_sum(acc[g]);
-  }
-
-  __attribute__((target("avx2,fma"))) void chunk_dot_avx2(const double* k, Eigen::Index start,
-                                                          Eigen::Index len, double* out) const noexcept {
-    // Groups of 8 outputs, then the last 1-12 in one group, so that no group is so small that its
-    // accumulators' dependency chains, not the FMA throughput, set the pace.
-    Eigen::Index j = 0;
-    for (; outputs_ - j > 12; j += 8) dot_group_avx2<8>(k, start, len, j, out);
-    switch (outputs_ - j) {
+  /// Four kernel values from `first` (a multiple of four), from 2q (`q2`): exponent
+  /// o − |u_i|² − |q|² + u_i·2q, clamped at `upper` = min(o, 709). Its rounding error grows with the
+  /// norms, about 4ε(|u_i|² + |q|²) absolute (1e-13 relative in k_i at norms of 100, where the
+  /// difference form has 1e-15); rounding can only lift the exponent above o by as much, and the clamp
+  /// takes it back.
+  __attribute__((target("avx2,fma"), always_inline)) inline __m256d kernel_block_avx2(
+      const double* q2, __m256d neg_q_norm, __m256d upper, Eigen::Index first) const noexcept {
+    const double* u = block(first);
+    // Two partial sums (even and odd features) halve the dependency chain over the features.
+    __m256d even = _mm256_add_pd(_mm256_load_pd(offset_minus_norms_.data() + first), neg_q_norm);
+    __m256d odd = _mm256_setzero_pd();
+    for (Eigen::Index f = kUnrolledFeatures; f < d_; ++f) add_feature_avx2(u, q2, f, even);
+    // The first features unrolled, entered at the model's d (Duff's device): a loop over d = 8
+    // features would cost as many instructions as its FMAs, once per block of four centres.
+    switch (std::min(d_, kUnrolledFeatures)) {
       case 12:
-        dot_group_avx2<12>(k, start, len, j, out);
-        break;
+        add_feature_avx2(u, q2, 11, odd);
+        [[fallthrough]];
       case 11:
-        dot_group_avx2<11>(k, start, len, j, out);
-        break;
+        add_feature_avx2(u, q2, 10, even);
+        [[fallthrough]];
       case 10:
-        dot_group_avx2<10>(k, start, len, j, out);
-        break;
+        add_feature_avx2(u, q2, 9, odd);
+        [[fallthrough]];
       case 9:
-        dot_group_avx2<9>(k, start, len, j, out);
-        break;
+        add_feature_avx2(u, q2, 8, even);
+        [[fallthrough]];
       case 8:
-        dot_group_avx2<8>(k, start, len, j, out);
-        break;
+        add_feature_avx2(u, q2, 7, odd);
+        [[fallthrough]];
       case 7:
-        dot_group_avx2<7>(k, start, len, j, out);
-        break;
+        add_feature_avx2(u, q2, 6, even);
+        [[fallthrough]];
       case 6:
-        dot_group_avx2<6>(k, start, len, j, out);
-        break;
+        add_feature_avx2(u, q2, 5, odd);
+        [[fallthrough]];
       case 5:
-        dot_group_avx2<5>(k, start, len, j, out);
-        break;
+        add_feature_avx2(u, q2, 4, even);
+        [[fallthrough]];
       case 4:
-        dot_group_avx2<4>(k, start, len, j, out);
-        break;
+        add_feature_avx2(u, q2, 3, odd);
+        [[fallthrough]];
       case 3:
-        dot_group_avx2<3>(k, start, len, j, out);
-        break;
+        add_feature_avx2(u, q2, 2, even);
+        [[fallthrough]];
       case 2:
-        dot_group_avx2<2>(k, start, len, j, out);
-        break;
+        add_feature_avx2(u, q2, 1, odd);
+        [[fallthrough]];
       case 1:
-        dot_group_avx2<1>(k, start, len, j, out);
-        break;
+        add_feature_avx2(u, q2, 0, even);
+        [[fallthrough]];
       default:
         break;
     }
+    return kernel_exp_fma_lanes_bounded(_mm256_min_pd(upper, _mm256_add_pd(even, odd)));
+  }
+
+  template <int V>
+  __attribute__((target("avx2,fma"), always_inline)) static inline void load_sums_avx2(
+      const PanelSums& sums, __m256d* acc) noexcept {
+#pragma GCC unroll 9
+    for (int v = 0; v < V; ++v) acc[v] = _mm256_load_pd(sums.values + v * kLanes);
+  }
+
+  template <int V>
+  __attribute__((target("avx2,fma"), always_inline)) static inline void store_sums_avx2(
+      const __m256d* acc, PanelSums& sums) noexcept {
+#pragma GCC unroll 9
+    for (int v = 0; v < V; ++v) _mm256_store_pd(sums.values + v * kLanes, acc[v]);
+  }
+
+  /// acc[0..V) += the rows of the four centres from `c` times their kernel values k[0..4).
+  template <int V>
+  __attribute__((target("avx2,fma"), always_inline)) static inline void add_rows_avx2(const double* k,
+                                                                                      const double* c,
+                                                                                      __m256d* acc) noexcept {
+#pragma GCC unroll 4
+    for (int l = 0; l < static_cast<int>(kLanes); ++l) {
+      const __m256d kl = _mm256_broadcast_sd(k + l);
+#pragma GCC unroll 9
+      for (int v = 0; v < V; ++v)
+        acc[v] = _mm256_fmadd_pd(_mm256_load_pd(c + (l * V + v) * kLanes), kl, acc[v]);
+    }
+  }
+
+  /// The chunk's kernel values into k, and the first panel's outputs += Σ_i k_i C_i, in one loop: each
+  /// iteration computes the next block's kernel values and adds the current block's rows (see the top
+  /// of the file). No test for all-zero kernel values here: it would cost every frame about 3 % to
+  /// speed up only the frames far from all data.
+  template <int V>
+  __attribute__((target("avx2,fma"))) void fused_rows_avx2(const Panel& panel, const double* q2,
+                                                           double q_norm, Eigen::Index start,
+                                                           Eigen::Index len, double* k,
+                                                           double* out) const noexcept {
+    const __m256d upper = _mm256_set1_pd(std::min(offset_, 709.0));
+    const __m256d neg_q_norm = _mm256_set1_pd(-q_norm);
+    _mm256_store_pd(k, kernel_block_avx2(q2, neg_q_norm, upper, start));  // len >= 4
+    PanelSums sums(panel, out);
+    __m256d acc[V > 0 ? V : 1];
+    load_sums_avx2<V>(sums, acc);
+    const double* c = rows(panel, start);
+    for (Eigen::Index b = 0; b < len; b += kLanes, c += V * kLanes * kLanes) {
+      if (b + kLanes < len)
+        _mm256_store_pd(k + b + kLanes, kernel_block_avx2(q2, neg_q_norm, upper, start + b + kLanes));
+      if constexpr (V > 0) add_rows_avx2<V>(k + b, c, acc);
+    }
+    store_sums_avx2<V>(acc, sums);
+    if constexpr (V > 0) sums.store(panel, out);
+  }
+
+  /// A further panel's outputs += Σ_i k_i C_i over the chunk's kernel values (D > 36); four centres
+  /// whose kernel values are all 0 skip their rows.
+  template <int V>
+  __attribute__((target("avx2,fma"))) void accumulate_rows_avx2(const Panel& panel, const double* k,
+                                                                Eigen::Index start, Eigen::Index len,
+                                                                double* out) const noexcept {
+    PanelSums sums(panel, out);
+    __m256d acc[V > 0 ? V : 1];
+    load_sums_avx2<V>(sums, acc);
+    const double* c = rows(panel, start);
+    for (Eigen::Index b = 0; b < len; b += kLanes, c += V * kLanes * kLanes) {
+      const __m256i kv = _mm256_castpd_si256(_mm256_load_pd(k + b));
+      if (_mm256_testz_si256(kv, kv) == 0) add_rows_avx2<V>(k + b, c, acc);  // k >= 0: all +0 skip
+    }
+    store_sums_avx2<V>(acc, sums);
+    sums.store(panel, out);
   }
 #endif
 
@@ -287,7 +406,8 @@ class PackedKernelExpansion {
   std::vector<double> scale_;
   std::vector<double, CacheLineAllocator<double>> centres_;
   std::vector<double, CacheLineAllocator<double>> offset_minus_norms_;  // o − |u_i|² (n4)
-  std::vector<double, CacheLineAllocator<double>> coefficients_;
+  std::vector<double, CacheLineAllocator<double>> coefficients_;        // the panels, one after another
+  std::vector<Panel> panels_;
 };
 
 }  // namespace imupose::detail

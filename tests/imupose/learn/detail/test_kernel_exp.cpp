@@ -147,6 +147,15 @@ TEST(KernelExp, FmaLanesFlushAndClampLikeKernelExp) {
   }
   EXPECT_EQ(y.back(), fma_lanes({709.0})[0]);  // clamped above: finite, not inf
   EXPECT_TRUE(std::isfinite(y.back()));
+  // The flush is decided on the exponent: just below kKernelExpFlushExponent exactly 0, just above
+  // it a normal value of at least 1e-300; a NaN exponent (inf - inf from absurd inputs) gives 0.
+  const double below = std::nextafter(kKernelExpFlushExponent, -HUGE_VAL);
+  const std::vector<double> edge =
+      fma_lanes({below, kKernelExpFlushExponent, std::numeric_limits<double>::quiet_NaN()});
+  EXPECT_EQ(edge[0], 0.0);
+  EXPECT_GE(edge[1], kKernelExpFlushBelow);
+  EXPECT_NEAR(edge[1], std::exp(kKernelExpFlushExponent), 2e-16 * std::exp(kKernelExpFlushExponent));
+  EXPECT_EQ(edge[2], 0.0);
 #endif
 }
 

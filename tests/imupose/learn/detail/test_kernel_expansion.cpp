@@ -66,12 +66,14 @@ void evaluate(const PackedKernelExpansion& e, Path path, const Eigen::VectorXd& 
 
 // Both the kernel values (to 1e-12 relative) and the outputs (to 1e-12 of sum_i |C_ij| k_i, the
 // scale of the rounding of any summation order) on the given path, for n in {1, 3, 17, 256, 257, 500,
-// 1001} (lanes of four, chunks of 256) and d = 1..12; the kernel buffer is written for n values only.
+// 1001} (lanes of four, chunks of 256), d = 1..14 (the AVX2 exponent unrolls 12 features, loops over
+// more) and D from 1 to 80 (every width of a 36-output panel, one to three panels); the kernel buffer
+// is written for n values only.
 void expect_reference_values(Path path) {
   std::mt19937_64 rng(11);
   for (const Eigen::Index n : {1, 3, 17, 256, 257, 500, 1001})
-    for (Eigen::Index d = 1; d <= 12; ++d) {
-      const Eigen::Index outputs = 1 + (n + d) % 37;  // 1..37: every group size of the dot products
+    for (Eigen::Index d = 1; d <= 14; ++d) {
+      const Eigen::Index outputs = d == 14 ? 80 : 1 + (n + d) % 37;
       const Problem p = make_problem(n, d, outputs, rng);
       const PackedKernelExpansion e(p.centres, p.scale, p.offset, p.coefficients);
       ASSERT_EQ(e.size(), n);
