@@ -234,18 +234,28 @@ class PackedKernelExpansion {
 
   /// The panel's outputs += Σ_i k_i C_i over the chunk, four centres at a time (the sums, which need not
   /// fit in registers, are then read and written once per four rows), with the panel width known at
-  /// compile time so that the loop over it vectorises.
+  /// compile time so that the loop over it vectorises. The sums are a local array and the four kernel
+  /// values locals: nothing the loop writes can alias what it reads, which lets GCC -O2 vectorise it
+  /// without run-time alias checks (in a large translation unit it did not, with the sums in PanelSums).
   template <int V>
   void accumulate_rows_generic(const Panel& panel, const double* k, Eigen::Index start, Eigen::Index len,
                                double* out) const noexcept {
-    constexpr int kWidth = V * static_cast<int>(kLanes);
-    PanelSums sums(panel, out);
-    const double* c = rows(panel, start);
-    for (Eigen::Index b = 0; b < len; b += kLanes, c += kLanes * kWidth)
-      for (int w = 0; w < kWidth; ++w)
-        sums.values[w] += (k[b] * c[w] + k[b + 1] * c[kWidth + w]) +
-                          (k[b + 2] * c[2 * kWidth + w] + k[b + 3] * c[3 * kWidth + w]);
-    sums.store(panel, out);
+    if constexpr (V > 0) {  // a panel has at least one vector; V = 0 is only with_vectors' case
+      constexpr int kWidth = V * static_cast<int>(kLanes);
+      const PanelSums sums(panel, out);
+      double acc[kWidth];
+      std::copy(sums.values, sums.values + kWidth, acc);
+      const double* c = rows(panel, start);
+      for (Eigen::Index b = 0; b < len; b += kLanes, c += kLanes * kWidth) {
+        const double k0 = k[b];
+        const double k1 = k[b + 1];
+        const double k2 = k[b + 2];
+        const double k3 = k[b + 3];
+        for (int w = 0; w < kWidth; ++w)
+          acc[w] += (k0 * c[w] + k1 * c[kWidth + w]) + (k2 * c[2 * kWidth + w] + k3 * c[3 * kWidth + w]);
+      }
+      std::copy(acc, acc + panel.outputs, out + panel.first_output);
+    }
   }
 
 #ifdef IMUPOSE_AVX2_DISPATCH
