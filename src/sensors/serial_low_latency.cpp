@@ -23,8 +23,8 @@ LowLatency request_low_latency(int fd, SerialInfoIoctl serial_ioctl) noexcept {
     } else {
       info.flags |= ASYNC_LOW_LATENCY;
       result = serial_ioctl(fd, TIOCSSERIAL, &info) == 0 ? LowLatency::kSet
-               : (errno == ENOTTY || errno == EINVAL)     ? LowLatency::kUnsupported
-                                                          : LowLatency::kRefused;
+               : (errno == ENOTTY || errno == EINVAL)    ? LowLatency::kUnsupported
+                                                         : LowLatency::kRefused;
     }
   }
   errno = saved_errno;  // callers report their own errors; this request is best effort
