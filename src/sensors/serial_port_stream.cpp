@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "imupose/core/error.hpp"
+#include "sensors/serial_low_latency.hpp"
 
 namespace imupose::sensors {
 
@@ -87,7 +88,7 @@ void SerialPortStream::open() {
     int fd = -1;
     check(sp_get_port_handle(port, &fd), name(), "sp_get_port_handle");
     sp_flush(port, SP_BUF_INPUT);
-    low_latency_ = request_low_latency(fd);  // e.g. an FTDI adapter's latency timer 16 -> 1 ms
+    (void)request_low_latency(fd);  // best effort: e.g. an FTDI adapter's latency timer 16 -> 1 ms
     fd_ = fd;
   } catch (...) {
     sp_close(port);

@@ -6,7 +6,6 @@
 #include <vector>
 
 #include "sensors/byte_stream.hpp"
-#include "sensors/serial_low_latency.hpp"
 
 struct sp_port;
 
@@ -39,15 +38,12 @@ class SerialPortStream final : public ByteStream {
   [[nodiscard]] bool is_open() const noexcept override { return port_ != nullptr; }
   [[nodiscard]] int fd() const noexcept override { return fd_; }
   std::ptrdiff_t read_some(std::uint8_t* buf, std::size_t n) noexcept override;
-  /// What the last open() got from the driver's low-latency mode.
-  [[nodiscard]] LowLatency low_latency() const noexcept { return low_latency_; }
 
  private:
   Selector selector_;
   int baud_;
   sp_port* port_ = nullptr;
   int fd_ = -1;
-  LowLatency low_latency_ = LowLatency::kUnsupported;
 };
 
 }  // namespace imupose::sensors
