@@ -300,6 +300,7 @@ nlohmann::json report_to_json(const TrainReport& report) {
       grid.push_back({{"C", g.c},
                       {"gamma", g.gamma},
                       {"cv_accuracy", g.accuracy},
+                      {"smo_iterations", g.iterations},
                       {"hit_iteration_limit", g.hit_iteration_limit}});
     j["classifier"] = {{"grid", grid},
                        {"chosen_C", c.chosen_c},

@@ -42,6 +42,7 @@
 #include "imupose/core/error.hpp"
 #include "imupose/learn/detail/kernel_row_cache.hpp"
 #include "imupose/learn/detail/rbf_kernel_table.hpp"
+#include "imupose/learn/detail/smo_working_set.hpp"
 
 namespace imupose {
 struct SmoOptions {
@@ -93,7 +94,7 @@ class SmoSolver {
         alpha_(l_, 0.0),
         g_(l_),
         g_bar_(l_, 0.0),
-        status_(l_, kLower),
+        status_(l_, kAtLower),
         active_set_(l_),
         qd_(l_, 1.0),
         tmp_(static_cast<Eigen::Index>(l_) + 1),
@@ -152,16 +153,14 @@ class SmoSolver {
     for (std::size_t i = 0; i < l_; ++i) {
       r.alpha(static_cast<Eigen::Index>(active_set_[i])) = alpha_[i];
       if (alpha_[i] > 0.0) ++r.support_vectors;
-      if (status_[i] == kUpper) ++r.bounded_support_vectors;
+      if (status_[i] == kAtUpper) ++r.bounded_support_vectors;
     }
     return r;
   }
 
  private:
-  enum Status : unsigned char { kLower, kUpper, kFree };
-  static constexpr double kTau = 1e-12;  // libsvm TAU: guards a non-positive a_ij
+  static constexpr double kTau = kSmoTau;
   static constexpr double kInf = std::numeric_limits<double>::infinity();
-  static constexpr double kSkipMargin = 1.0 - 0x1p-40;
 
   static Eigen::Map<Eigen::ArrayXd> column(std::vector<double>& v, Eigen::Index n) { return {v.data(), n}; }
   static Eigen::Map<const Eigen::ArrayXd> column(const double* p, Eigen::Index n) { return {p, n}; }
@@ -169,14 +168,14 @@ class SmoSolver {
   [[nodiscard]] double c_of(std::size_t i) const { return y_[i] > 0 ? c_pos_ : c_neg_; }
   void update_status(std::size_t i) {
     if (alpha_[i] >= c_of(i))
-      status_[i] = kUpper;
+      status_[i] = kAtUpper;
     else if (alpha_[i] <= 0)
-      status_[i] = kLower;
+      status_[i] = kAtLower;
     else
       status_[i] = kFree;
   }
-  [[nodiscard]] bool upper(std::size_t i) const { return status_[i] == kUpper; }
-  [[nodiscard]] bool lower(std::size_t i) const { return status_[i] == kLower; }
+  [[nodiscard]] bool upper(std::size_t i) const { return status_[i] == kAtUpper; }
+  [[nodiscard]] bool lower(std::size_t i) const { return status_[i] == kAtLower; }
   [[nodiscard]] bool is_free(std::size_t i) const { return status_[i] == kFree; }
 
   /// Row i of Q over the first len (permuted) indices. Pointer valid until the second-next get_q.
@@ -216,62 +215,17 @@ class SmoSolver {
     // qd_ is 1 for every RBF sample; nothing to swap.
   }
 
-  /// Fan-Chen-Lin WSS 3 (libsvm select_working_set). Returns false when optimal within epsilon.
+  /// Fan-Chen-Lin WSS 3 (libsvm select_working_set, detail/smo_working_set.hpp). Returns false when
+  /// optimal within epsilon.
   bool select_working_set(std::size_t& out_i, std::size_t& out_j) {
-    double gmax = -kInf;
-    double gmax2 = -kInf;
-    std::ptrdiff_t gmax_idx = -1;
-    std::ptrdiff_t gmin_idx = -1;
-    double obj_diff_min = kInf;
-    for (std::size_t t = 0; t < active_size_; ++t) {
-      if (y_[t] > 0) {
-        if (!upper(t) && -g_[t] >= gmax) {
-          gmax = -g_[t];
-          gmax_idx = static_cast<std::ptrdiff_t>(t);
-        }
-      } else if (!lower(t) && g_[t] >= gmax) {
-        gmax = g_[t];
-        gmax_idx = static_cast<std::ptrdiff_t>(t);
-      }
-    }
-    const double* q_i = nullptr;
-    std::size_t i = 0;
-    if (gmax_idx != -1) {
-      i = static_cast<std::size_t>(gmax_idx);
-      q_i = get_q(i, active_size_);
-    }
-    // libsvm's obj_diff <= obj_diff_min, without the division for the many j that lose by far: with
-    // gd2 < |min| quad (1 - 2^-40) (each product rounds by < 2^-52), gd2 / quad < |min| (1 - 2^-41)
-    // exactly, so the rounded -gd2 / quad is strictly above obj_diff_min and would not be taken. The
-    // selected pair, ties included, is libsvm's.
-    auto consider = [&](std::size_t j, double grad_diff, double quad) {
-      const double gd2 = grad_diff * grad_diff;
-      if (quad > 0) {
-        const double bound = -obj_diff_min * quad * kSkipMargin;
-        if (bound < kInf && gd2 < bound) return;
-      }
-      const double obj_diff = -gd2 / (quad > 0 ? quad : kTau);
-      if (obj_diff <= obj_diff_min) {
-        gmin_idx = static_cast<std::ptrdiff_t>(j);
-        obj_diff_min = obj_diff;
-      }
-    };
-    for (std::size_t j = 0; j < active_size_; ++j) {
-      if (y_[j] > 0) {
-        if (!lower(j)) {
-          const double grad_diff = gmax + g_[j];
-          if (g_[j] >= gmax2) gmax2 = g_[j];
-          if (grad_diff > 0) consider(j, grad_diff, qd_[i] + qd_[j] - 2.0 * y_[i] * q_i[j]);
-        }
-      } else if (!upper(j)) {
-        const double grad_diff = gmax - g_[j];
-        if (-g_[j] >= gmax2) gmax2 = -g_[j];
-        if (grad_diff > 0) consider(j, grad_diff, qd_[i] + qd_[j] + 2.0 * y_[i] * q_i[j]);
-      }
-    }
-    if (gmax + gmax2 < opt_.epsilon || gmin_idx == -1) return false;
+    const SmoVariables vars{g_.data(), y_.data(), status_.data(), active_size_};
+    const MaxViolator up = find_max_violator(vars);
+    if (up.index == -1) return false;  // I_up empty: m(alpha) = -inf, optimal
+    const auto i = static_cast<std::size_t>(up.index);
+    const SecondChoice low = find_second_choice(vars, up, get_q(i, active_size_), qd_.data());
+    if (up.gmax + low.gmax2 < opt_.epsilon || low.index == -1) return false;
     out_i = i;
-    out_j = static_cast<std::size_t>(gmin_idx);
+    out_j = static_cast<std::size_t>(low.index);
     return true;
   }
 
@@ -473,7 +427,7 @@ class SmoSolver {
   std::vector<double> alpha_;
   std::vector<double> g_;
   std::vector<double> g_bar_;
-  std::vector<Status> status_;
+  std::vector<SmoBound> status_;
   std::vector<std::size_t> active_set_;
   std::vector<double> qd_;
   Eigen::ArrayXd tmp_;

@@ -1,0 +1,290 @@
+// The two searches of SMO's working-set selection, over the solver's active variables: WSS 3 of
+// Fan, Chen & Lin, "Working set selection using second order information for training SVM", JMLR 6
+// (2005), written as libsvm's select_working_set:
+//   i = argmax { −y_t G_t : t ∈ I_up },
+//   j = argmin { −b_it² / a_it : t ∈ I_low, b_it > 0 },  b_it = −y_i G_i + y_t G_t,
+//       a_it = Q_ii + Q_tt − 2 y_i y_t K_it (τ = 1e-12 when not positive),
+// with I_up = {y = +1, α < C} ∪ {y = −1, α > 0} and I_low = {y = +1, α > 0} ∪ {y = −1, α < C}; the second
+// search also returns max { y_t G_t : t ∈ I_low }, the other half of the stopping test m(α) − M(α).
+// Ties go to the later index, as in libsvm (its comparisons are >= and <=).
+//
+// The selection is most of an SMO iteration's time: one pass over the active set for i and one for j,
+// whose per-variable branches (the class and bound of each variable are mixed) the predictor cannot
+// learn. On AVX2 CPUs (portable x86-64 builds, detail/cpu_dispatch.hpp) both passes run four variables
+// at a time without branches: the bounds and classes become lane masks, each lane keeps its own best
+// value and the last index that reached it, and the lanes are reduced at the end (the best value, then
+// the largest index holding it). Every candidate's value is computed with the same operations as the
+// scalar code (the class's sign applied by flipping the sign bit, which is exact), so both versions
+// select the same pair, ties included (tests/imupose/learn/detail/test_smo_working_set.cpp, and the
+// solver's results bit for bit in test_smo_solver.cpp).
+#pragma once
+
+#include <cstddef>
+#include <cstring>
+#include <limits>
+
+#include "imupose/learn/detail/cpu_dispatch.hpp"
+
+namespace imupose::detail {
+
+/// Where a dual variable sits in its box [0, C_i].
+enum SmoBound : unsigned char { kAtLower = 0, kAtUpper = 1, kFree = 2 };
+
+/// The solver's active variables: gradient G, labels y (±1) and bounds, `size` of each.
+struct SmoVariables {
+  const double* gradient = nullptr;
+  const signed char* label = nullptr;
+  const SmoBound* bound = nullptr;
+  std::size_t size = 0;
+};
+
+/// The first index of the pair: gmax = −y_i G_i, index −1 when I_up is empty (gmax is then −∞).
+struct MaxViolator {
+  double gmax = -std::numeric_limits<double>::infinity();
+  std::ptrdiff_t index = -1;
+};
+
+/// The second index (−1 when no t qualifies) and gmax2 = max { y_t G_t : t ∈ I_low } (−∞ when empty).
+struct SecondChoice {
+  double gmax2 = -std::numeric_limits<double>::infinity();
+  std::ptrdiff_t index = -1;
+};
+
+/// libsvm's TAU: stands in for a non-positive a_it.
+inline constexpr double kSmoTau = 1e-12;
+
+namespace smo_wss {
+
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+// A candidate t whose b² < |best| a (1 − 2⁻⁴⁰) loses without the division: each product rounds by
+// < 2⁻⁵², so b² / a < |best| (1 − 2⁻⁴¹) exactly, and the rounded −b² / a is strictly above best.
+inline constexpr double kSkipMargin = 1.0 - 0x1p-40;
+
+inline bool in_up(signed char y, SmoBound bound) {
+  return y > 0 ? bound != kAtUpper : bound != kAtLower;
+}
+inline bool in_low(signed char y, SmoBound bound) {
+  return y > 0 ? bound != kAtLower : bound != kAtUpper;
+}
+
+/// Folds variables [first, size) into `best` with the scalar rules.
+inline void max_violator_tail(const SmoVariables& v, std::size_t first, MaxViolator& best) {
+  for (std::size_t t = first; t < v.size; ++t) {
+    if (!in_up(v.label[t], v.bound[t])) continue;
+    const double value = v.label[t] > 0 ? -v.gradient[t] : v.gradient[t];
+    if (value >= best.gmax) {
+      best.gmax = value;
+      best.index = static_cast<std::ptrdiff_t>(t);
+    }
+  }
+}
+
+/// The per-candidate step of the second search, scalar; `obj_min` is the best −b²/a so far.
+inline void consider(std::size_t t, double grad_diff, double quad, double& obj_min, SecondChoice& best) {
+  const double gd2 = grad_diff * grad_diff;
+  if (quad > 0) {
+    const double bound = -obj_min * quad * kSkipMargin;
+    if (bound < kInf && gd2 < bound) return;
+  }
+  const double obj = -gd2 / (quad > 0 ? quad : kSmoTau);
+  if (obj <= obj_min) {
+    best.index = static_cast<std::ptrdiff_t>(t);
+    obj_min = obj;
+  }
+}
+
+inline void second_choice_tail(const SmoVariables& v, std::size_t first, const MaxViolator& up,
+                               const double* q_i, const double* qd, double& obj_min, SecondChoice& best) {
+  const auto i = static_cast<std::size_t>(up.index);
+  const double two_yi = 2.0 * v.label[i];
+  for (std::size_t t = first; t < v.size; ++t) {
+    if (!in_low(v.label[t], v.bound[t])) continue;
+    const double yg = v.label[t] > 0 ? v.gradient[t] : -v.gradient[t];
+    if (yg >= best.gmax2) best.gmax2 = yg;
+    const double grad_diff = up.gmax + yg;
+    if (grad_diff > 0) {
+      const double a = qd[i] + qd[t];
+      const double b = two_yi * q_i[t];
+      consider(t, grad_diff, v.label[t] > 0 ? a - b : a + b, obj_min, best);
+    }
+  }
+}
+
+}  // namespace smo_wss
+
+/// i of the pair, scalar (the portable path).
+inline MaxViolator find_max_violator_generic(const SmoVariables& v) {
+  MaxViolator best;
+  smo_wss::max_violator_tail(v, 0, best);
+  return best;
+}
+
+/// j of the pair and gmax2, scalar. `up` from find_max_violator (index >= 0), `q_i` row i of Q over the
+/// active set, `qd` Q's diagonal.
+inline SecondChoice find_second_choice_generic(const SmoVariables& v, const MaxViolator& up,
+                                               const double* q_i, const double* qd) {
+  SecondChoice best;
+  double obj_min = smo_wss::kInf;
+  smo_wss::second_choice_tail(v, 0, up, q_i, qd, obj_min, best);
+  return best;
+}
+
+#ifdef IMUPOSE_AVX2_DISPATCH
+namespace smo_wss {
+
+/// Lane masks (all ones / zero) of four variables from t: y > 0, at the upper bound, at the lower bound.
+struct LaneClasses {
+  __m256d positive;
+  __m256d upper;
+  __m256d lower;
+};
+
+__attribute__((target("avx2,fma"), always_inline)) inline LaneClasses lane_classes(const SmoVariables& v,
+                                                                                   std::size_t t) {
+  int labels = 0;
+  int bounds = 0;
+  std::memcpy(&labels, v.label + t, 4);
+  std::memcpy(&bounds, v.bound + t, 4);
+  const __m256i y = _mm256_cvtepi8_epi64(_mm_cvtsi32_si128(labels));
+  const __m256i b = _mm256_cvtepu8_epi64(_mm_cvtsi32_si128(bounds));
+  return {_mm256_castsi256_pd(_mm256_cmpgt_epi64(y, _mm256_setzero_si256())),
+          _mm256_castsi256_pd(_mm256_cmpeq_epi64(b, _mm256_set1_epi64x(kAtUpper))),
+          _mm256_castsi256_pd(_mm256_cmpeq_epi64(b, _mm256_set1_epi64x(kAtLower)))};
+}
+
+/// The lane with the best value (max, or min when `minimum`), ties to the largest index; lanes with
+/// index −1 hold no candidate. Returns the lane, or −1.
+inline int best_lane(const double* value, const long long* index, bool minimum) {
+  int lane = -1;
+  for (int l = 0; l < 4; ++l) {
+    if (index[l] < 0) continue;
+    if (lane < 0 || (minimum ? value[l] < value[lane] : value[l] > value[lane]) ||
+        (value[l] == value[lane] && index[l] > index[lane]))
+      lane = l;
+  }
+  return lane;
+}
+
+}  // namespace smo_wss
+
+/// i of the pair, four variables at a time (same result as find_max_violator_generic).
+__attribute__((target("avx2,fma"))) inline MaxViolator find_max_violator_avx2(const SmoVariables& v) {
+  const std::size_t n4 = v.size / 4 * 4;
+  const __m256d sign = _mm256_set1_pd(-0.0);
+  __m256d best = _mm256_set1_pd(-smo_wss::kInf);
+  __m256i best_index = _mm256_set1_epi64x(-1);
+  __m256i index = _mm256_setr_epi64x(0, 1, 2, 3);
+  const __m256i four = _mm256_set1_epi64x(4);
+  for (std::size_t t = 0; t < n4; t += 4, index = _mm256_add_epi64(index, four)) {
+    const smo_wss::LaneClasses c = smo_wss::lane_classes(v, t);
+    // I_up: y > 0 and not at C, or y < 0 and not at 0; the value −y G (sign of G flipped where y > 0).
+    const __m256d out = _mm256_blendv_pd(c.lower, c.upper, c.positive);
+    const __m256d value = _mm256_xor_pd(_mm256_loadu_pd(v.gradient + t), _mm256_and_pd(c.positive, sign));
+    const __m256d take = _mm256_andnot_pd(out, _mm256_cmp_pd(value, best, _CMP_GE_OQ));
+    best = _mm256_blendv_pd(best, value, take);
+    best_index = _mm256_castpd_si256(
+        _mm256_blendv_pd(_mm256_castsi256_pd(best_index), _mm256_castsi256_pd(index), take));
+  }
+  alignas(32) double values[4];
+  alignas(32) long long indices[4];
+  _mm256_store_pd(values, best);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(indices), best_index);
+  MaxViolator result;
+  const int lane = smo_wss::best_lane(values, indices, false);
+  if (lane >= 0) {
+    result.gmax = values[lane];
+    result.index = static_cast<std::ptrdiff_t>(indices[lane]);
+  }
+  smo_wss::max_violator_tail(v, n4, result);
+  return result;
+}
+
+/// j of the pair and gmax2, four variables at a time (same result as find_second_choice_generic). Each
+/// lane skips the division for candidates that lose against its own best (which is never better than
+/// the final best, so they lose against that too); four that all lose skip it together.
+__attribute__((target("avx2,fma"))) inline SecondChoice find_second_choice_avx2(const SmoVariables& v,
+                                                                                const MaxViolator& up,
+                                                                                const double* q_i,
+                                                                                const double* qd) {
+  const std::size_t n4 = v.size / 4 * 4;
+  const auto i = static_cast<std::size_t>(up.index);
+  const __m256d sign = _mm256_set1_pd(-0.0);
+  const __m256d zero = _mm256_setzero_pd();
+  const __m256d inf = _mm256_set1_pd(smo_wss::kInf);
+  const __m256d gmax = _mm256_set1_pd(up.gmax);
+  const __m256d qd_i = _mm256_set1_pd(qd[i]);
+  const __m256d two_yi = _mm256_set1_pd(2.0 * v.label[i]);
+  const __m256d tau = _mm256_set1_pd(kSmoTau);
+  const __m256d margin = _mm256_set1_pd(smo_wss::kSkipMargin);
+  __m256d gmax2 = _mm256_set1_pd(-smo_wss::kInf);
+  __m256d best = inf;
+  __m256i best_index = _mm256_set1_epi64x(-1);
+  __m256i index = _mm256_setr_epi64x(0, 1, 2, 3);
+  const __m256i four = _mm256_set1_epi64x(4);
+  for (std::size_t t = 0; t < n4; t += 4, index = _mm256_add_epi64(index, four)) {
+    const smo_wss::LaneClasses c = smo_wss::lane_classes(v, t);
+    // I_low: y > 0 and not at 0, or y < 0 and not at C; the value y G (sign of G flipped where y < 0).
+    const __m256d in = _mm256_xor_pd(_mm256_blendv_pd(c.upper, c.lower, c.positive),
+                                     _mm256_castsi256_pd(_mm256_set1_epi64x(-1)));
+    const __m256d flip = _mm256_andnot_pd(c.positive, sign);
+    const __m256d yg = _mm256_xor_pd(_mm256_loadu_pd(v.gradient + t), flip);
+    // max over I_low; lanes outside keep their value (−∞ start). Equal values need no order here.
+    gmax2 = _mm256_blendv_pd(gmax2, _mm256_max_pd(gmax2, yg), in);
+    const __m256d grad_diff = _mm256_add_pd(gmax, yg);
+    const __m256d candidate = _mm256_and_pd(in, _mm256_cmp_pd(grad_diff, zero, _CMP_GT_OQ));
+    if (_mm256_movemask_pd(candidate) == 0) continue;
+    // a − y_t (2 y_i K_it): a − b for y_t > 0, a + b otherwise (a − (−b) is a + b exactly).
+    const __m256d a = _mm256_add_pd(qd_i, _mm256_loadu_pd(qd + t));
+    const __m256d b = _mm256_mul_pd(two_yi, _mm256_loadu_pd(q_i + t));
+    const __m256d quad = _mm256_sub_pd(a, _mm256_xor_pd(b, flip));
+    const __m256d gd2 = _mm256_mul_pd(grad_diff, grad_diff);
+    const __m256d positive_quad = _mm256_cmp_pd(quad, zero, _CMP_GT_OQ);
+    const __m256d bound = _mm256_mul_pd(_mm256_mul_pd(_mm256_xor_pd(best, sign), quad), margin);
+    const __m256d loses = _mm256_and_pd(positive_quad, _mm256_and_pd(_mm256_cmp_pd(bound, inf, _CMP_LT_OQ),
+                                                                     _mm256_cmp_pd(gd2, bound, _CMP_LT_OQ)));
+    const __m256d need = _mm256_andnot_pd(loses, candidate);
+    if (_mm256_movemask_pd(need) == 0) continue;
+    const __m256d obj = _mm256_div_pd(_mm256_xor_pd(gd2, sign), _mm256_blendv_pd(tau, quad, positive_quad));
+    const __m256d take = _mm256_and_pd(need, _mm256_cmp_pd(obj, best, _CMP_LE_OQ));
+    best = _mm256_blendv_pd(best, obj, take);
+    best_index = _mm256_castpd_si256(
+        _mm256_blendv_pd(_mm256_castsi256_pd(best_index), _mm256_castsi256_pd(index), take));
+  }
+  alignas(32) double values[4];
+  alignas(32) long long indices[4];
+  alignas(32) double maxima[4];
+  _mm256_store_pd(values, best);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(indices), best_index);
+  _mm256_store_pd(maxima, gmax2);
+  SecondChoice result;
+  for (const double m : maxima)
+    if (m >= result.gmax2) result.gmax2 = m;
+  double obj_min = smo_wss::kInf;
+  const int lane = smo_wss::best_lane(values, indices, true);
+  if (lane >= 0) {
+    obj_min = values[lane];
+    result.index = static_cast<std::ptrdiff_t>(indices[lane]);
+  }
+  smo_wss::second_choice_tail(v, n4, up, q_i, qd, obj_min, result);
+  return result;
+}
+#endif
+
+/// i of the pair on the CPU's best path.
+inline MaxViolator find_max_violator(const SmoVariables& v) {
+#ifdef IMUPOSE_AVX2_DISPATCH
+  if (cpu_has_avx2()) return find_max_violator_avx2(v);
+#endif
+  return find_max_violator_generic(v);
+}
+
+/// j of the pair and gmax2 on the CPU's best path.
+inline SecondChoice find_second_choice(const SmoVariables& v, const MaxViolator& up, const double* q_i,
+                                       const double* qd) {
+#ifdef IMUPOSE_AVX2_DISPATCH
+  if (cpu_has_avx2()) return find_second_choice_avx2(v, up, q_i, qd);
+#endif
+  return find_second_choice_generic(v, up, q_i, qd);
+}
+
+}  // namespace imupose::detail

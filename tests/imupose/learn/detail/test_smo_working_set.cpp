@@ -1,0 +1,134 @@
+// detail::find_max_violator / find_second_choice: the scalar search picks libsvm's pair (checked
+// against a plain reference that evaluates every candidate's −b²/a, so the division skip never changes
+// the choice), and the dispatched AVX2 search picks the same pair with the same values, ties included,
+// on states full of ties (gradients and kernel values drawn from a few values), every bound mix and
+// every length mod 4.
+#include "imupose/learn/detail/smo_working_set.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <random>
+#include <vector>
+
+#include "support/cpu_kernel_checks.hpp"
+
+namespace imupose::detail {
+namespace {
+
+using testing::bitwise_equal;
+
+struct State {
+  std::vector<double> gradient;
+  std::vector<signed char> label;
+  std::vector<SmoBound> bound;
+  std::vector<double> q;   // row i of Q
+  std::vector<double> qd;  // Q's diagonal
+  [[nodiscard]] SmoVariables view() const {
+    return {gradient.data(), label.data(), bound.data(), gradient.size()};
+  }
+};
+
+/// `ties`: gradients and kernel values from a handful of values (so that many candidates tie).
+State random_state(std::size_t n, bool ties, std::mt19937_64& rng) {
+  std::uniform_int_distribution<int> pick(0, 5);
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  const double few[] = {-1.0, -0.5, -0.0, 0.0, 0.25, 1.0};
+  State s;
+  for (std::size_t t = 0; t < n; ++t) {
+    s.gradient.push_back(ties ? few[pick(rng)] : u(rng));
+    s.label.push_back(pick(rng) % 2 == 0 ? 1 : -1);
+    s.bound.push_back(static_cast<SmoBound>(pick(rng) % 3));
+    s.q.push_back(ties ? few[pick(rng)] * 0.8 : u(rng) * 0.5);
+    // Mostly RBF's unit diagonal; some entries make a_it <= 0, which takes tau.
+    s.qd.push_back(pick(rng) == 0 ? 0.0 : 1.0);
+  }
+  return s;
+}
+
+/// libsvm's selection written out plainly: every candidate's objective, the last index of the best.
+SecondChoice reference_second(const State& s, const MaxViolator& up) {
+  SecondChoice best;
+  double obj_min = std::numeric_limits<double>::infinity();
+  const auto i = static_cast<std::size_t>(up.index);
+  for (std::size_t t = 0; t < s.gradient.size(); ++t) {
+    const bool low = s.label[t] > 0 ? s.bound[t] != kAtLower : s.bound[t] != kAtUpper;
+    if (!low) continue;
+    const double yg = s.label[t] > 0 ? s.gradient[t] : -s.gradient[t];
+    if (yg >= best.gmax2) best.gmax2 = yg;
+    const double b = up.gmax + yg;
+    if (!(b > 0)) continue;
+    const double quad = s.label[t] > 0 ? s.qd[i] + s.qd[t] - 2.0 * s.label[i] * s.q[t]
+                                       : s.qd[i] + s.qd[t] + 2.0 * s.label[i] * s.q[t];
+    const double obj = -(b * b) / (quad > 0 ? quad : kSmoTau);
+    if (obj <= obj_min) {
+      obj_min = obj;
+      best.index = static_cast<std::ptrdiff_t>(t);
+    }
+  }
+  return best;
+}
+
+TEST(SmoWorkingSet, MaxViolatorIsTheLastLargestOverIUp) {
+  State s;
+  s.gradient = {-1.0, 2.0, -1.0, 0.5, -3.0};
+  s.label = {1, -1, 1, 1, 1};
+  s.bound = {kFree, kAtLower, kAtLower, kFree, kAtUpper};
+  // I_up: t = 0 (value 1), t = 2 (value 1), t = 3 (−0.5); t = 1 is y = −1 at 0, t = 4 is y = +1 at C.
+  const MaxViolator up = find_max_violator_generic(s.view());
+  EXPECT_EQ(up.index, 2);
+  EXPECT_EQ(up.gmax, 1.0);
+}
+
+TEST(SmoWorkingSet, EmptyIUpGivesNoIndex) {
+  State s;
+  s.gradient = {1.0, 2.0};
+  s.label = {1, -1};
+  s.bound = {kAtUpper, kAtLower};
+  const MaxViolator up = find_max_violator_generic(s.view());
+  EXPECT_EQ(up.index, -1);
+  EXPECT_EQ(up.gmax, -std::numeric_limits<double>::infinity());
+}
+
+TEST(SmoWorkingSet, ScalarSecondChoiceIsTheReferenceSelection) {
+  std::mt19937_64 rng(3);
+  int compared = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    const State s = random_state(1 + static_cast<std::size_t>(trial % 67), trial % 2 == 0, rng);
+    const MaxViolator up = find_max_violator_generic(s.view());
+    if (up.index < 0) continue;
+    const SecondChoice got = find_second_choice_generic(s.view(), up, s.q.data(), s.qd.data());
+    const SecondChoice want = reference_second(s, up);
+    ASSERT_EQ(got.index, want.index) << "trial " << trial;
+    ASSERT_EQ(got.gmax2, want.gmax2) << "trial " << trial;
+    ++compared;
+  }
+  EXPECT_GT(compared, 3000);
+}
+
+TEST(SmoWorkingSet, Avx2SelectsTheSamePairAsTheScalarSearch) {
+  SKIP_WITHOUT_AVX2();
+#ifdef IMUPOSE_AVX2_DISPATCH
+  std::mt19937_64 rng(5);
+  int pairs = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    const State s = random_state(static_cast<std::size_t>(trial % 131), trial % 3 != 0, rng);
+    const MaxViolator scalar_up = find_max_violator_generic(s.view());
+    const MaxViolator avx2_up = find_max_violator_avx2(s.view());
+    ASSERT_EQ(avx2_up.index, scalar_up.index) << "trial " << trial;
+    ASSERT_TRUE(bitwise_equal(avx2_up.gmax, scalar_up.gmax)) << "trial " << trial;
+    if (scalar_up.index < 0) continue;
+    const SecondChoice scalar = find_second_choice_generic(s.view(), scalar_up, s.q.data(), s.qd.data());
+    const SecondChoice avx2 = find_second_choice_avx2(s.view(), avx2_up, s.q.data(), s.qd.data());
+    ASSERT_EQ(avx2.index, scalar.index) << "trial " << trial;
+    ASSERT_EQ(avx2.gmax2, scalar.gmax2) << "trial " << trial;  // as values: ±0 may differ, sums do not
+    if (scalar.index >= 0) ++pairs;
+  }
+  EXPECT_GT(pairs, 10000);
+#endif
+}
+
+}  // namespace
+}  // namespace imupose::detail
