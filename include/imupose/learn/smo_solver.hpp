@@ -41,6 +41,7 @@
 
 #include "imupose/core/error.hpp"
 #include "imupose/learn/detail/kernel_row_cache.hpp"
+#include "imupose/learn/detail/kernel_row_gather.hpp"
 #include "imupose/learn/detail/rbf_kernel_table.hpp"
 #include "imupose/learn/detail/smo_working_set.hpp"
 
@@ -188,9 +189,7 @@ class SmoSolver {
       const double yi = y_[i];
       if (table_ != nullptr) {
         // The same doubles rbf_kernel_row() gives below, read instead of recomputed.
-        const double* k_i = table_->row(table_row_[i]);
-        for (std::size_t k = have; k < len; ++k)
-          row[k] = yi * static_cast<double>(y_[k]) * k_i[table_row_[k]];
+        gather_q_row(table_->row(table_row_[i]), table_row_.data(), y_.data(), y_[i], have, len, row);
         return row;
       }
       rbf_kernel_row(x_.middleRows(a, n), x_.row(static_cast<Eigen::Index>(i)), opt_.gamma, tmp_);
@@ -219,7 +218,8 @@ class SmoSolver {
   /// optimal within epsilon.
   bool select_working_set(std::size_t& out_i, std::size_t& out_j) {
     const SmoVariables vars{g_.data(), y_.data(), status_.data(), active_size_};
-    const MaxViolator up = find_max_violator(vars);
+    const MaxViolator up = next_up_known_ ? next_up_ : find_max_violator(vars);
+    next_up_known_ = false;
     if (up.index == -1) return false;  // I_up empty: m(alpha) = -inf, optimal
     const auto i = static_cast<std::size_t>(up.index);
     const SecondChoice low = find_second_choice(vars, up, get_q(i, active_size_), qd_.data());
@@ -290,17 +290,15 @@ class SmoSolver {
         aj = sum;
       }
     }
-    const double dai = ai - old_ai;
-    const double daj = aj - old_aj;
-    // Element-wise g_k + (Q_ik dai + Q_jk daj) in packets: the same operations per entry as libsvm's
-    // loop, which the compiler leaves scalar (it cannot rule out aliasing).
-    const auto active = static_cast<Eigen::Index>(active_size_);
-    column(g_, active) += column(q_i, active) * dai + column(q_j, active) * daj;
-
+    // The bounds first (they depend on alpha only), so that the pass that updates G (libsvm's loop
+    // G_k += Q_ik dai + Q_jk daj) also finds the next iteration's i.
     const bool ui = upper(i);
     const bool uj = upper(j);
     update_status(i);
     update_status(j);
+    const SmoVariables vars{g_.data(), y_.data(), status_.data(), active_size_};
+    next_up_ = update_gradient_find_max_violator(g_.data(), vars, {q_i, q_j, ai - old_ai, aj - old_aj});
+    next_up_known_ = true;
     if (ui != upper(i)) {
       const double* qi_full = get_q(i, l_);
       const double s = ui ? -c_i : c_i;
@@ -344,8 +342,9 @@ class SmoSolver {
   }
 
   void do_shrinking() {
-    double gmax1 = -kInf;  // max { -y_i grad_i : i in I_up }
-    double gmax2 = -kInf;  // max {  y_i grad_i : i in I_low }
+    next_up_known_ = false;  // the active set changes
+    double gmax1 = -kInf;    // max { -y_i grad_i : i in I_up }
+    double gmax2 = -kInf;    // max {  y_i grad_i : i in I_low }
     for (std::size_t i = 0; i < active_size_; ++i) {
       if (y_[i] > 0) {
         if (!upper(i)) gmax1 = std::max(gmax1, -g_[i]);
@@ -428,6 +427,10 @@ class SmoSolver {
   std::vector<double> g_;
   std::vector<double> g_bar_;
   std::vector<SmoBound> status_;
+  // i of the next working set, found by the last gradient update over the current active set; stale
+  // once shrinking or a full-set test changes that set.
+  MaxViolator next_up_;
+  bool next_up_known_ = false;
   std::vector<std::size_t> active_set_;
   std::vector<double> qd_;
   Eigen::ArrayXd tmp_;

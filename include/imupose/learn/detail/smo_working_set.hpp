@@ -17,7 +17,14 @@
 // scalar code (the class's sign applied by flipping the sign bit, which is exact), so both versions
 // select the same pair, ties included (tests/imupose/learn/detail/test_smo_working_set.cpp, and the
 // solver's results bit for bit in test_smo_solver.cpp).
+//
+// The first search needs only G and the bounds, which the iteration before has just written: the pass
+// that applies its gradient step G_t += Q_it Δα_i + Q_jt Δα_j (libsvm's loop, the same operations in
+// the same order, compiled without FMA so that no multiply-add is contracted) also finds the next i,
+// which saves a pass over the active set per iteration (update_gradient_find_max_violator).
 #pragma once
+
+#include <Eigen/Core>
 
 #include <cstddef>
 #include <cstring>
@@ -50,6 +57,15 @@ struct SecondChoice {
   std::ptrdiff_t index = -1;
 };
 
+/// The gradient step of an SMO iteration: G_t += Q_it Δα_i + Q_jt Δα_j (rows i and j of Q over the
+/// active set).
+struct GradientStep {
+  const double* q_i = nullptr;
+  const double* q_j = nullptr;
+  double delta_i = 0;
+  double delta_j = 0;
+};
+
 /// libsvm's TAU: stands in for a non-positive a_it.
 inline constexpr double kSmoTau = 1e-12;
 
@@ -65,6 +81,12 @@ inline bool in_up(signed char y, SmoBound bound) {
 }
 inline bool in_low(signed char y, SmoBound bound) {
   return y > 0 ? bound != kAtLower : bound != kAtUpper;
+}
+
+/// G_t += (Q_it Δα_i + Q_jt Δα_j) for t in [first, size), libsvm's operations in its order.
+inline void update_gradient_tail(double* gradient, std::size_t size, const GradientStep& s,
+                                 std::size_t first) {
+  for (std::size_t t = first; t < size; ++t) gradient[t] += s.q_i[t] * s.delta_i + s.q_j[t] * s.delta_j;
 }
 
 /// Folds variables [first, size) into `best` with the scalar rules.
@@ -119,6 +141,18 @@ inline MaxViolator find_max_violator_generic(const SmoVariables& v) {
   return best;
 }
 
+/// The gradient step, then the next first search, scalar. `v.gradient` is `gradient`.
+inline MaxViolator update_gradient_find_max_violator_generic(double* gradient, const SmoVariables& v,
+                                                             const GradientStep& step) {
+  // Eigen packets (SSE2, NEON): the same operations per entry as update_gradient_tail, which the
+  // compiler would leave scalar (it cannot rule out aliasing).
+  const auto n = static_cast<Eigen::Index>(v.size);
+  using Column = Eigen::Map<const Eigen::ArrayXd>;
+  Eigen::Map<Eigen::ArrayXd>(gradient, n) +=
+      Column(step.q_i, n) * step.delta_i + Column(step.q_j, n) * step.delta_j;
+  return find_max_violator_generic(v);
+}
+
 /// j of the pair and gmax2, scalar. `up` from find_max_violator (index >= 0), `q_i` row i of Q over the
 /// active set, `qd` Q's diagonal.
 inline SecondChoice find_second_choice_generic(const SmoVariables& v, const MaxViolator& up,
@@ -132,6 +166,10 @@ inline SecondChoice find_second_choice_generic(const SmoVariables& v, const MaxV
 #ifdef IMUPOSE_AVX2_DISPATCH
 namespace smo_wss {
 
+// Plain AVX2 (no FMA) so that the compiler cannot contract the gradient step's multiply and add into
+// one rounding: every value must be the one the scalar code computes.
+#define IMUPOSE_SMO_AVX2 __attribute__((target("avx2"), always_inline))
+
 /// Lane masks (all ones / zero) of four variables from t: y > 0, at the upper bound, at the lower bound.
 struct LaneClasses {
   __m256d positive;
@@ -139,8 +177,7 @@ struct LaneClasses {
   __m256d lower;
 };
 
-__attribute__((target("avx2,fma"), always_inline)) inline LaneClasses lane_classes(const SmoVariables& v,
-                                                                                   std::size_t t) {
+IMUPOSE_SMO_AVX2 inline LaneClasses lane_classes(const SmoVariables& v, std::size_t t) {
   int labels = 0;
   int bounds = 0;
   std::memcpy(&labels, v.label + t, 4);
@@ -152,80 +189,122 @@ __attribute__((target("avx2,fma"), always_inline)) inline LaneClasses lane_class
           _mm256_castsi256_pd(_mm256_cmpeq_epi64(b, _mm256_set1_epi64x(kAtLower)))};
 }
 
-/// The lane with the best value (max, or min when `minimum`), ties to the largest index; lanes with
-/// index −1 hold no candidate. Returns the lane, or −1.
-inline int best_lane(const double* value, const long long* index, bool minimum) {
+/// Each lane's best value so far and the index of the variable that last reached it (−1: none yet).
+struct LaneBest {
+  __m256d value;
+  __m256i index;
+};
+
+IMUPOSE_SMO_AVX2 inline LaneBest lane_best_start(double value) {
+  return {_mm256_set1_pd(value), _mm256_set1_epi64x(-1)};
+}
+
+/// Takes `value` and `index` into the lanes of `take`.
+IMUPOSE_SMO_AVX2 inline void lane_take(LaneBest& best, __m256d value, __m256i index, __m256d take) {
+  best.value = _mm256_blendv_pd(best.value, value, take);
+  best.index = _mm256_castpd_si256(
+      _mm256_blendv_pd(_mm256_castsi256_pd(best.index), _mm256_castsi256_pd(index), take));
+}
+
+/// The best lane (max, or min when `minimum`), ties to the largest index, written to value / index;
+/// false when no lane holds a candidate.
+IMUPOSE_SMO_AVX2 inline bool lane_reduce(const LaneBest& best, bool minimum, double& value,
+                                         std::ptrdiff_t& index) {
+  alignas(32) double values[4];
+  alignas(32) long long indices[4];
+  _mm256_store_pd(values, best.value);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(indices), best.index);
   int lane = -1;
   for (int l = 0; l < 4; ++l) {
-    if (index[l] < 0) continue;
-    if (lane < 0 || (minimum ? value[l] < value[lane] : value[l] > value[lane]) ||
-        (value[l] == value[lane] && index[l] > index[lane]))
+    if (indices[l] < 0) continue;
+    if (lane < 0 || (minimum ? values[l] < values[lane] : values[l] > values[lane]) ||
+        (values[l] == values[lane] && indices[l] > indices[lane]))
       lane = l;
   }
-  return lane;
+  if (lane < 0) return false;
+  value = values[lane];
+  index = static_cast<std::ptrdiff_t>(indices[lane]);
+  return true;
+}
+
+/// One step of the first search over variables t..t+3 with gradient `g`: I_up is y > 0 and not at C,
+/// or y < 0 and not at 0; the value −y G (the sign of G flipped where y > 0).
+IMUPOSE_SMO_AVX2 inline void max_violator_lanes(const SmoVariables& v, std::size_t t, __m256d g,
+                                                __m256i index, LaneBest& best) {
+  const LaneClasses c = lane_classes(v, t);
+  const __m256d out = _mm256_blendv_pd(c.lower, c.upper, c.positive);
+  const __m256d value = _mm256_xor_pd(g, _mm256_and_pd(c.positive, _mm256_set1_pd(-0.0)));
+  lane_take(best, value, index, _mm256_andnot_pd(out, _mm256_cmp_pd(value, best.value, _CMP_GE_OQ)));
+}
+
+IMUPOSE_SMO_AVX2 inline MaxViolator max_violator_result(const SmoVariables& v, std::size_t n4,
+                                                        const LaneBest& best) {
+  MaxViolator result;
+  lane_reduce(best, false, result.gmax, result.index);
+  max_violator_tail(v, n4, result);
+  return result;
 }
 
 }  // namespace smo_wss
 
 /// i of the pair, four variables at a time (same result as find_max_violator_generic).
-__attribute__((target("avx2,fma"))) inline MaxViolator find_max_violator_avx2(const SmoVariables& v) {
+__attribute__((target("avx2"))) inline MaxViolator find_max_violator_avx2(const SmoVariables& v) {
   const std::size_t n4 = v.size / 4 * 4;
-  const __m256d sign = _mm256_set1_pd(-0.0);
-  __m256d best = _mm256_set1_pd(-smo_wss::kInf);
-  __m256i best_index = _mm256_set1_epi64x(-1);
+  smo_wss::LaneBest best = smo_wss::lane_best_start(-smo_wss::kInf);
+  __m256i index = _mm256_setr_epi64x(0, 1, 2, 3);
+  const __m256i four = _mm256_set1_epi64x(4);
+  for (std::size_t t = 0; t < n4; t += 4, index = _mm256_add_epi64(index, four))
+    smo_wss::max_violator_lanes(v, t, _mm256_loadu_pd(v.gradient + t), index, best);
+  return smo_wss::max_violator_result(v, n4, best);
+}
+
+/// The gradient step of an SMO iteration and the next iteration's first search in one pass (same
+/// results as update_gradient followed by find_max_violator_generic).
+__attribute__((target("avx2"))) inline MaxViolator update_gradient_find_max_violator_avx2(
+    double* gradient, const SmoVariables& v, const GradientStep& step) {
+  const std::size_t n4 = v.size / 4 * 4;
+  const __m256d delta_i = _mm256_set1_pd(step.delta_i);
+  const __m256d delta_j = _mm256_set1_pd(step.delta_j);
+  smo_wss::LaneBest best = smo_wss::lane_best_start(-smo_wss::kInf);
   __m256i index = _mm256_setr_epi64x(0, 1, 2, 3);
   const __m256i four = _mm256_set1_epi64x(4);
   for (std::size_t t = 0; t < n4; t += 4, index = _mm256_add_epi64(index, four)) {
-    const smo_wss::LaneClasses c = smo_wss::lane_classes(v, t);
-    // I_up: y > 0 and not at C, or y < 0 and not at 0; the value −y G (sign of G flipped where y > 0).
-    const __m256d out = _mm256_blendv_pd(c.lower, c.upper, c.positive);
-    const __m256d value = _mm256_xor_pd(_mm256_loadu_pd(v.gradient + t), _mm256_and_pd(c.positive, sign));
-    const __m256d take = _mm256_andnot_pd(out, _mm256_cmp_pd(value, best, _CMP_GE_OQ));
-    best = _mm256_blendv_pd(best, value, take);
-    best_index = _mm256_castpd_si256(
-        _mm256_blendv_pd(_mm256_castsi256_pd(best_index), _mm256_castsi256_pd(index), take));
+    const __m256d change = _mm256_add_pd(_mm256_mul_pd(_mm256_loadu_pd(step.q_i + t), delta_i),
+                                         _mm256_mul_pd(_mm256_loadu_pd(step.q_j + t), delta_j));
+    const __m256d g = _mm256_add_pd(_mm256_loadu_pd(gradient + t), change);
+    _mm256_storeu_pd(gradient + t, g);
+    smo_wss::max_violator_lanes(v, t, g, index, best);
   }
-  alignas(32) double values[4];
-  alignas(32) long long indices[4];
-  _mm256_store_pd(values, best);
-  _mm256_store_si256(reinterpret_cast<__m256i*>(indices), best_index);
-  MaxViolator result;
-  const int lane = smo_wss::best_lane(values, indices, false);
-  if (lane >= 0) {
-    result.gmax = values[lane];
-    result.index = static_cast<std::ptrdiff_t>(indices[lane]);
-  }
-  smo_wss::max_violator_tail(v, n4, result);
-  return result;
+  smo_wss::update_gradient_tail(gradient, v.size, step, n4);
+  return smo_wss::max_violator_result(v, n4, best);
 }
 
 /// j of the pair and gmax2, four variables at a time (same result as find_second_choice_generic). Each
 /// lane skips the division for candidates that lose against its own best (which is never better than
 /// the final best, so they lose against that too); four that all lose skip it together.
-__attribute__((target("avx2,fma"))) inline SecondChoice find_second_choice_avx2(const SmoVariables& v,
-                                                                                const MaxViolator& up,
-                                                                                const double* q_i,
-                                                                                const double* qd) {
+__attribute__((target("avx2"))) inline SecondChoice find_second_choice_avx2(const SmoVariables& v,
+                                                                            const MaxViolator& up,
+                                                                            const double* q_i,
+                                                                            const double* qd) {
   const std::size_t n4 = v.size / 4 * 4;
   const auto i = static_cast<std::size_t>(up.index);
   const __m256d sign = _mm256_set1_pd(-0.0);
   const __m256d zero = _mm256_setzero_pd();
   const __m256d inf = _mm256_set1_pd(smo_wss::kInf);
+  const __m256d all_ones = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
   const __m256d gmax = _mm256_set1_pd(up.gmax);
   const __m256d qd_i = _mm256_set1_pd(qd[i]);
   const __m256d two_yi = _mm256_set1_pd(2.0 * v.label[i]);
   const __m256d tau = _mm256_set1_pd(kSmoTau);
   const __m256d margin = _mm256_set1_pd(smo_wss::kSkipMargin);
   __m256d gmax2 = _mm256_set1_pd(-smo_wss::kInf);
-  __m256d best = inf;
-  __m256i best_index = _mm256_set1_epi64x(-1);
+  smo_wss::LaneBest best = smo_wss::lane_best_start(smo_wss::kInf);
   __m256i index = _mm256_setr_epi64x(0, 1, 2, 3);
   const __m256i four = _mm256_set1_epi64x(4);
   for (std::size_t t = 0; t < n4; t += 4, index = _mm256_add_epi64(index, four)) {
     const smo_wss::LaneClasses c = smo_wss::lane_classes(v, t);
     // I_low: y > 0 and not at 0, or y < 0 and not at C; the value y G (sign of G flipped where y < 0).
-    const __m256d in = _mm256_xor_pd(_mm256_blendv_pd(c.upper, c.lower, c.positive),
-                                     _mm256_castsi256_pd(_mm256_set1_epi64x(-1)));
+    const __m256d in = _mm256_xor_pd(_mm256_blendv_pd(c.upper, c.lower, c.positive), all_ones);
     const __m256d flip = _mm256_andnot_pd(c.positive, sign);
     const __m256d yg = _mm256_xor_pd(_mm256_loadu_pd(v.gradient + t), flip);
     // max over I_low; lanes outside keep their value (−∞ start). Equal values need no order here.
@@ -239,35 +318,25 @@ __attribute__((target("avx2,fma"))) inline SecondChoice find_second_choice_avx2(
     const __m256d quad = _mm256_sub_pd(a, _mm256_xor_pd(b, flip));
     const __m256d gd2 = _mm256_mul_pd(grad_diff, grad_diff);
     const __m256d positive_quad = _mm256_cmp_pd(quad, zero, _CMP_GT_OQ);
-    const __m256d bound = _mm256_mul_pd(_mm256_mul_pd(_mm256_xor_pd(best, sign), quad), margin);
+    const __m256d bound = _mm256_mul_pd(_mm256_mul_pd(_mm256_xor_pd(best.value, sign), quad), margin);
     const __m256d loses = _mm256_and_pd(positive_quad, _mm256_and_pd(_mm256_cmp_pd(bound, inf, _CMP_LT_OQ),
                                                                      _mm256_cmp_pd(gd2, bound, _CMP_LT_OQ)));
     const __m256d need = _mm256_andnot_pd(loses, candidate);
     if (_mm256_movemask_pd(need) == 0) continue;
     const __m256d obj = _mm256_div_pd(_mm256_xor_pd(gd2, sign), _mm256_blendv_pd(tau, quad, positive_quad));
-    const __m256d take = _mm256_and_pd(need, _mm256_cmp_pd(obj, best, _CMP_LE_OQ));
-    best = _mm256_blendv_pd(best, obj, take);
-    best_index = _mm256_castpd_si256(
-        _mm256_blendv_pd(_mm256_castsi256_pd(best_index), _mm256_castsi256_pd(index), take));
+    smo_wss::lane_take(best, obj, index, _mm256_and_pd(need, _mm256_cmp_pd(obj, best.value, _CMP_LE_OQ)));
   }
-  alignas(32) double values[4];
-  alignas(32) long long indices[4];
   alignas(32) double maxima[4];
-  _mm256_store_pd(values, best);
-  _mm256_store_si256(reinterpret_cast<__m256i*>(indices), best_index);
   _mm256_store_pd(maxima, gmax2);
   SecondChoice result;
   for (const double m : maxima)
     if (m >= result.gmax2) result.gmax2 = m;
   double obj_min = smo_wss::kInf;
-  const int lane = smo_wss::best_lane(values, indices, true);
-  if (lane >= 0) {
-    obj_min = values[lane];
-    result.index = static_cast<std::ptrdiff_t>(indices[lane]);
-  }
+  smo_wss::lane_reduce(best, true, obj_min, result.index);
   smo_wss::second_choice_tail(v, n4, up, q_i, qd, obj_min, result);
   return result;
 }
+#undef IMUPOSE_SMO_AVX2
 #endif
 
 /// i of the pair on the CPU's best path.
@@ -276,6 +345,16 @@ inline MaxViolator find_max_violator(const SmoVariables& v) {
   if (cpu_has_avx2()) return find_max_violator_avx2(v);
 #endif
   return find_max_violator_generic(v);
+}
+
+/// The gradient step of an iteration and the next iteration's i, on the CPU's best path. `v` describes
+/// the variables after the step's bound changes; `v.gradient` is `gradient`.
+inline MaxViolator update_gradient_find_max_violator(double* gradient, const SmoVariables& v,
+                                                     const GradientStep& step) {
+#ifdef IMUPOSE_AVX2_DISPATCH
+  if (cpu_has_avx2()) return update_gradient_find_max_violator_avx2(gradient, v, step);
+#endif
+  return update_gradient_find_max_violator_generic(gradient, v, step);
 }
 
 /// j of the pair and gmax2 on the CPU's best path.

@@ -2,7 +2,8 @@
 // against a plain reference that evaluates every candidate's −b²/a, so the division skip never changes
 // the choice), and the dispatched AVX2 search picks the same pair with the same values, ties included,
 // on states full of ties (gradients and kernel values drawn from a few values), every bound mix and
-// every length mod 4.
+// every length mod 4. The fused gradient step (G += Q_i Δα_i + Q_j Δα_j, then the next first search)
+// gives the gradient and the index of the two separate passes, on both paths.
 #include "imupose/learn/detail/smo_working_set.hpp"
 
 #include <gtest/gtest.h>
@@ -128,6 +129,55 @@ TEST(SmoWorkingSet, Avx2SelectsTheSamePairAsTheScalarSearch) {
   }
   EXPECT_GT(pairs, 10000);
 #endif
+}
+
+/// G_t + (Q_it Δα_i + Q_jt Δα_j) written out, entry by entry.
+std::vector<double> reference_step(const State& s, const std::vector<double>& q_j, double di, double dj) {
+  std::vector<double> g = s.gradient;
+  for (std::size_t t = 0; t < g.size(); ++t) g[t] = g[t] + (s.q[t] * di + q_j[t] * dj);
+  return g;
+}
+
+void expect_fused_step_matches(bool use_avx2) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  int found = 0;
+  for (int trial = 0; trial < 5000; ++trial) {
+    State s = random_state(static_cast<std::size_t>(trial % 67), trial % 4 == 0, rng);
+    std::vector<double> q_j;
+    for (std::size_t t = 0; t < s.gradient.size(); ++t) q_j.push_back(u(rng));
+    // Steps of the kind SMO takes (opposite signs for a same-class pair) and awkward ones.
+    const double di = trial % 5 == 0 ? 0.0 : u(rng);
+    const double dj = trial % 7 == 0 ? -di : u(rng) * 1e-3;
+    const std::vector<double> want_g = reference_step(s, q_j, di, dj);
+    State want = s;
+    want.gradient = want_g;
+    const MaxViolator want_up = find_max_violator_generic(want.view());
+    const GradientStep step{s.q.data(), q_j.data(), di, dj};
+#ifdef IMUPOSE_AVX2_DISPATCH
+    const MaxViolator got =
+        use_avx2 ? update_gradient_find_max_violator_avx2(s.gradient.data(), s.view(), step)
+                 : update_gradient_find_max_violator_generic(s.gradient.data(), s.view(), step);
+#else
+    ASSERT_FALSE(use_avx2);
+    const MaxViolator got = update_gradient_find_max_violator_generic(s.gradient.data(), s.view(), step);
+#endif
+    for (std::size_t t = 0; t < want_g.size(); ++t)
+      ASSERT_TRUE(bitwise_equal(s.gradient[t], want_g[t])) << "trial " << trial << " t " << t;
+    ASSERT_EQ(got.index, want_up.index) << "trial " << trial;
+    ASSERT_TRUE(bitwise_equal(got.gmax, want_up.gmax)) << "trial " << trial;
+    if (got.index >= 0) ++found;
+  }
+  EXPECT_GT(found, 3000);
+}
+
+TEST(SmoWorkingSet, ScalarFusedStepIsTheUpdateThenTheSearch) {
+  expect_fused_step_matches(false);
+}
+
+TEST(SmoWorkingSet, Avx2FusedStepIsTheUpdateThenTheSearch) {
+  SKIP_WITHOUT_AVX2();
+  expect_fused_step_matches(true);
 }
 
 }  // namespace
