@@ -1,14 +1,18 @@
 #include "dataset/dataset_builder.hpp"
 
 #include "imupose/core/error.hpp"
+#include "imupose/learn/detail/parallel_for.hpp"
 #include "imupose/motion/kinematics.hpp"
 #include "imupose/motion/motion_cleanup.hpp"
 #include "io/body_model_yaml.hpp"
 #include "io/csv_table.hpp"
 
+#include <atomic>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <map>
+#include <mutex>
 
 namespace imupose::dataset {
 
@@ -221,38 +225,74 @@ SequenceData build_entry(const io::ManifestEntry& entry, const SynthesisOptions&
 }
 
 TrainingSet build_training_set(const std::vector<io::ManifestEntry>& entries, const SynthesisOptions& options,
-                               const BuildProgress& progress) {
+                               const BuildProgress& progress, unsigned threads) {
   validate_layout(options.layout);  // before any file is read
   TrainingSet set;
   set.representation = options.representation;
   set.sites = site_names(options.layout);
   set.feature_names = feature_names(set.sites, options.representation);
-  std::map<std::string, BodyModel> models;
-  int done = 0;
+  // Body models first, in manifest order and on this thread (few files, shared by many takes). An entry
+  // whose model fails ends the list here; its error is thrown only after the entries before it were
+  // built, so a take that fails earlier in the manifest is still the one reported, as when entries
+  // were built one by one.
+  std::map<std::string, BodyModel> models;  // nodes stay put: the pointers below remain valid
+  std::vector<const BodyModel*> model_of;
+  model_of.reserve(entries.size());
+  std::exception_ptr model_failure;
   for (const io::ManifestEntry& e : entries) {
-    if (e.body_model_path.empty())
-      throw InvalidArgument("entries[" + std::to_string(e.index) + "] (" + e.file +
-                            "): no body model resolved for skeleton '" + e.skeleton + "'");
-    auto it = models.find(e.body_model_path);
-    if (it == models.end())
-      it = models.emplace(e.body_model_path, io::load_body_model(e.body_model_path)).first;
-    const BodyModel& model = it->second;
-    if (set.target_names.empty()) {
-      set.target_names = model.dof_names();
-    } else if (set.target_names != model.dof_names()) {
-      throw InvalidArgument("entries[" + std::to_string(e.index) + "] (" + e.file + "): body model '" +
-                            model.name + "' names its dofs differently from the set's first body model");
+    try {
+      if (e.body_model_path.empty())
+        throw InvalidArgument("entries[" + std::to_string(e.index) + "] (" + e.file +
+                              "): no body model resolved for skeleton '" + e.skeleton + "'");
+      auto it = models.find(e.body_model_path);
+      if (it == models.end())
+        it = models.emplace(e.body_model_path, io::load_body_model(e.body_model_path)).first;
+      const BodyModel& model = it->second;
+      if (set.target_names.empty()) {
+        set.target_names = model.dof_names();
+      } else if (set.target_names != model.dof_names()) {
+        throw InvalidArgument("entries[" + std::to_string(e.index) + "] (" + e.file + "): body model '" +
+                              model.name + "' names its dofs differently from the set's first body model");
+      }
+      model_of.push_back(&model);
+    } catch (...) {
+      model_failure = std::current_exception();
+      break;
     }
-    BvhOptions bvh;
-    bvh.length_scale = model.length_scale;
-    const Motion motion = load_bvh(e.path, bvh);
-    std::optional<io::SensorLog> log;
-    if (!e.sensor_log_path.empty()) log = io::read_sensor_log(e.sensor_log_path);
-    set.sequences.push_back(synthesize_sequence(motion, model, options, e.actor, e.activity, e.sequence,
-                                                e.first_frame, e.last_frame, log ? &*log : nullptr));
-    ++done;
-    if (progress) progress(done, static_cast<int>(entries.size()), e);
   }
+
+  // The takes are independent (noise seeded per sequence, see the header): build them on the worker
+  // threads into per-entry slots, so the set is the same for any thread count. parallel_for hands out
+  // entries in increasing order, so once an entry failed, the later ones are skipped (every earlier
+  // one has already started) and the failure of the first failing entry is rethrown.
+  const std::size_t count = model_of.size();
+  set.sequences.resize(count);
+  std::atomic<std::size_t> first_failure{count};
+  std::mutex progress_mutex;  // callbacks one at a time, `done` counted in completion order
+  int done = 0;
+  detail::parallel_for(count, threads, [&](std::size_t i) {
+    if (i > first_failure.load()) return;
+    try {
+      const io::ManifestEntry& e = entries[i];
+      BvhOptions bvh;
+      bvh.length_scale = model_of[i]->length_scale;
+      const Motion motion = load_bvh(e.path, bvh);
+      std::optional<io::SensorLog> log;
+      if (!e.sensor_log_path.empty()) log = io::read_sensor_log(e.sensor_log_path);
+      set.sequences[i] = synthesize_sequence(motion, *model_of[i], options, e.actor, e.activity, e.sequence,
+                                             e.first_frame, e.last_frame, log ? &*log : nullptr);
+      if (progress) {
+        const std::lock_guard<std::mutex> lock(progress_mutex);
+        progress(++done, static_cast<int>(entries.size()), e);
+      }
+    } catch (...) {
+      std::size_t f = first_failure.load();
+      while (i < f && !first_failure.compare_exchange_weak(f, i)) {
+      }
+      throw;
+    }
+  });
+  if (model_failure) std::rethrow_exception(model_failure);
   return set;
 }
 

@@ -192,7 +192,9 @@ TrainResult train_model(const TrainingFrames& frames, const ModelMetadata& metad
                "per-joint variance factors: signal scales and leave-one-sequence-out "
                "calibration of " +
                    std::to_string(names.size()) + " activity GPs");
-    result.model.uncertainty = fit_joint_uncertainty(result.model.activities, row_groups);
+    JointUncertaintyOptions uo;
+    uo.threads = threads;  // one activity per worker, like the GP fits above
+    result.model.uncertainty = fit_joint_uncertainty(result.model.activities, row_groups, uo);
     result.report.uncertainty_seconds = seconds_since(tu);
     result.report.low_confidence_sigma = result.model.uncertainty->low_confidence_sigma;
     if (progress)

@@ -75,7 +75,8 @@ PersonTrainResult train_person_model(const std::string& manifest_path, const Per
   if (!layout.empty()) so.layout = layout;
   const dataset::TrainingSet set = dataset::build_training_set(
       entries, so,
-      [&](int done, int total, const io::ManifestEntry& e) { report("load", e.sequence, done, total); });
+      [&](int done, int total, const io::ManifestEntry& e) { report("load", e.sequence, done, total); },
+      o.threads);
   PersonTrainResult result;
   result.load_seconds = since(t0);
 

@@ -9,17 +9,24 @@
 
 #include "imupose/core/error.hpp"
 #include "imupose/core/orientation.hpp"
+#include "support/error_message.hpp"
 
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <complex>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <numeric>
+#include <string>
+#include <vector>
 
 namespace imupose::dataset {
 namespace {
@@ -174,6 +181,120 @@ TEST(SensorsData, ShortTakeAndDeterministicNoise) {
   EXPECT_EQ(build_entry(e, o).x, a.x);  // same seed, same noise
   o.seed = 2;
   EXPECT_NE(build_entry(e, o).x, a.x);
+}
+
+// Entries of one actor across the manifest (every 10th: all activities, short and long takes).
+std::vector<io::ManifestEntry> some_entries(const std::string& actor) {
+  io::ManifestOptions mo;
+  mo.data_root = data_root();
+  std::vector<io::ManifestEntry> out;
+  const io::Manifest m = io::load_manifest(manifest_path("bandai_namco.yaml"), mo);
+  for (const auto& e : m.entries)
+    if (e.actor == actor && e.index % 10 == 0) out.push_back(e);
+  return out;
+}
+
+void expect_same_take(const SequenceData& a, const SequenceData& b, const std::string& what) {
+  EXPECT_EQ(a.sequence, b.sequence) << what;
+  EXPECT_EQ(a.activity, b.activity) << what;
+  EXPECT_EQ(a.source, b.source) << what;
+  EXPECT_EQ(a.frame_rate, b.frame_rate) << what;
+  EXPECT_EQ(a.time, b.time) << what;
+  EXPECT_EQ(a.x, b.x) << what;
+  EXPECT_EQ(a.y, b.y) << what;
+  ASSERT_EQ(a.readings.size(), b.readings.size()) << what;
+  for (std::size_t s = 0; s < a.readings.size(); ++s) {
+    EXPECT_EQ(a.readings[s], b.readings[s]) << what << " site " << s;
+    EXPECT_EQ(a.truth[s], b.truth[s]) << what << " site " << s;
+  }
+}
+
+// The takes are built on worker threads: for any thread count the set is the one of building every
+// entry alone, in manifest order, and the progress callbacks come one at a time, counting up.
+TEST(SensorsData, TrainingSetIsTheSameForAnyNumberOfThreads) {
+  REQUIRE_DATA();
+  const std::vector<io::ManifestEntry> entries = some_entries("normal");
+  ASSERT_GE(entries.size(), 10U);
+  SynthesisOptions o;
+  o.representation = FeatureRepresentation::kGravity;
+  o.rate_hz = 30.0;
+  std::vector<SequenceData> alone;
+  for (const auto& e : entries) alone.push_back(build_entry(e, o));
+  for (unsigned threads : {1U, 2U, 3U, 0U}) {
+    std::vector<int> done;
+    std::vector<std::string> reported;
+    std::atomic<int> inside{0};
+    bool overlapped = false;
+    const TrainingSet set = build_training_set(
+        entries, o,
+        [&](int d, int total, const io::ManifestEntry& e) {
+          overlapped = overlapped || inside.fetch_add(1) != 0;
+          EXPECT_EQ(total, static_cast<int>(entries.size()));
+          done.push_back(d);
+          reported.push_back(e.sequence);
+          inside.fetch_sub(1);
+        },
+        threads);
+    const std::string what = std::to_string(threads) + " threads";
+    EXPECT_FALSE(overlapped) << what;
+    ASSERT_EQ(set.sequences.size(), entries.size()) << what;
+    EXPECT_EQ(set.target_names.size(), 35U);
+    for (std::size_t i = 0; i < entries.size(); ++i)
+      expect_same_take(set.sequences[i], alone[i], what + ", entry " + std::to_string(i));
+    std::vector<int> one_to_n(entries.size());
+    std::iota(one_to_n.begin(), one_to_n.end(), 1);
+    EXPECT_EQ(done, one_to_n) << what;
+    std::vector<std::string> expected;
+    for (const auto& e : entries) expected.push_back(e.sequence);
+    std::sort(reported.begin(), reported.end());
+    std::sort(expected.begin(), expected.end());
+    EXPECT_EQ(reported, expected) << what;  // every entry once
+  }
+}
+
+// A failing entry still fails the set with its own message, the first failing entry in manifest order
+// winning, whether the failure is in the take (BVH) or in its body model, and for any thread count.
+TEST(SensorsData, TrainingSetReportsTheFirstFailingEntry) {
+  REQUIRE_DATA();
+  const fs::path dir = fs::temp_directory_path() / ("imupose_build_set_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::vector<io::ManifestEntry> good = some_entries("active");
+  ASSERT_GE(good.size(), 10U);
+  const std::string truncated = (dir / "truncated.bvh").string();
+  {
+    std::ifstream in(good[3].path, std::ios::binary);
+    std::string head(1500, '\0');
+    in.read(head.data(), static_cast<std::streamsize>(head.size()));
+    std::ofstream(truncated, std::ios::binary) << head.substr(0, static_cast<std::size_t>(in.gcount()));
+  }
+  SynthesisOptions o;
+  o.rate_hz = 30.0;
+  std::vector<io::ManifestEntry> bad = good;
+  bad[3].path = truncated;
+  bad[7].path = (dir / "missing.bvh").string();
+  const std::string bvh_error = test::error_message([&] { (void)build_entry(bad[3], o); });
+  ASSERT_NE(bvh_error, "(no error)");
+  std::vector<io::ManifestEntry> no_model = good;
+  no_model[5].body_model_path.clear();
+  const std::string model_error = test::error_message([&] { (void)build_entry(no_model[5], o); });
+  EXPECT_NE(model_error.find("no body model resolved"), std::string::npos) << model_error;
+  std::vector<io::ManifestEntry> both = bad;  // the take at 3 fails before the body model at 5
+  both[5].body_model_path.clear();
+  for (unsigned threads : {1U, 2U, 4U}) {
+    const std::string what = std::to_string(threads) + " threads";
+    int calls = 0;
+    EXPECT_EQ(test::error_message([&] { (void)build_training_set(bad, o, {}, threads); }), bvh_error) << what;
+    EXPECT_EQ(test::error_message([&] {
+                (void)build_training_set(
+                    no_model, o, [&](int, int, const io::ManifestEntry&) { ++calls; }, threads);
+              }),
+              model_error)
+        << what;
+    EXPECT_EQ(calls, 5) << what;  // the entries before the failing body model were built
+    EXPECT_EQ(test::error_message([&] { (void)build_training_set(both, o, {}, threads); }), bvh_error)
+        << what;
+  }
+  fs::remove_all(dir);
 }
 
 TEST(SensorsData, PosesynthWritesAWellFormedCsvAndLog) {

@@ -3,6 +3,7 @@
 #include "io/yaml_reader.hpp"
 
 #include "imupose/core/error.hpp"
+#include "support/error_message.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -27,12 +28,7 @@ YamlNode root_of(const std::string& text) {
 }
 
 std::string message_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const FormatError& e) {
-    return e.what();
-  }
-  return "(no error)";
+  return test::error_message<FormatError>(f);
 }
 
 std::string write_temp(const std::string& name, const std::string& text) {

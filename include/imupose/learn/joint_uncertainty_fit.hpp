@@ -20,6 +20,10 @@
 // squares) to the nominal p for the levels p = 0.05, 0.10, ..., 0.95 (q_p: the two-sided Gaussian
 // quantile). A Gaussian z gives b = 1; matching coverage rather than the mean square keeps a few large
 // residuals (heavy tails of real motion) from inflating every σ.
+//
+// The activities are independent: fit_joint_uncertainty runs them on JointUncertaintyOptions::threads
+// worker threads (training only), each into its own slot, so the factors and the threshold are the same
+// for any number of threads.
 #pragma once
 
 #include <Eigen/Cholesky>
@@ -32,6 +36,7 @@
 
 #include "imupose/core/angles.hpp"
 #include "imupose/core/error.hpp"
+#include "imupose/learn/detail/parallel_for.hpp"
 #include "imupose/learn/gp_model.hpp"
 #include "imupose/learn/joint_uncertainty.hpp"
 
@@ -178,6 +183,9 @@ struct JointUncertaintyOptions {
   /// Quantile of the leave-one-take-out RMS σ over all training frames that becomes the default
   /// low-confidence threshold.
   double low_confidence_quantile = 0.99;
+  /// Activities fitted in parallel (0: hardware concurrency). The GPs are independent, and each one's
+  /// factors and σ go to its own slot, combined in activity order: the result does not depend on it.
+  unsigned threads = 1;
 };
 
 /// The factors for `gps` (one JointVarianceScale each, same order) and the default low-confidence
@@ -191,8 +199,9 @@ inline JointUncertainty fit_joint_uncertainty(const std::vector<GpModel>& gps,
   if (!(o.low_confidence_quantile > 0.0 && o.low_confidence_quantile < 1.0))
     throw InvalidArgument("fit_joint_uncertainty: the low-confidence quantile must be in (0, 1)");
   JointUncertainty u;
-  std::vector<double> rms_sigma;
-  for (std::size_t n = 0; n < gps.size(); ++n) {
+  u.activities.resize(gps.size());
+  std::vector<std::vector<double>> rms_sigma_of(gps.size());
+  detail::parallel_for(gps.size(), o.threads, [&](std::size_t n) {
     const GpModel& g = gps[n];
     JointVarianceScale s;
     s.activity = g.activity;
@@ -201,10 +210,14 @@ inline JointUncertainty fit_joint_uncertainty(const std::vector<GpModel>& gps,
     s.calibration =
         o.calibrate ? calibration_factors(loo, s.signal_scale) : Eigen::VectorXd::Ones(g.output_dim());
     const double mean_factor = s.factor().mean();
+    std::vector<double>& rms = rms_sigma_of[n];
+    rms.reserve(static_cast<std::size_t>(loo.variance.size()));
     for (Eigen::Index i = 0; i < loo.variance.size(); ++i)
-      rms_sigma.push_back(std::sqrt(mean_factor * loo.variance(i)));
-    u.activities.push_back(std::move(s));
-  }
+      rms.push_back(std::sqrt(mean_factor * loo.variance(i)));
+    u.activities[n] = std::move(s);
+  });
+  std::vector<double> rms_sigma;
+  for (const auto& rms : rms_sigma_of) rms_sigma.insert(rms_sigma.end(), rms.begin(), rms.end());
   std::sort(rms_sigma.begin(), rms_sigma.end());
   const auto at = static_cast<std::size_t>(
       std::min<double>(static_cast<double>(rms_sigma.size()) - 1,

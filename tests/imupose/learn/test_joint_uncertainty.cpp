@@ -10,8 +10,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
 
 namespace imupose {
 namespace {
@@ -141,6 +143,63 @@ TEST(JointUncertainty, FitGivesPositiveFactorsAndAHighQuantileThreshold) {
   plain.calibrate = false;
   const JointUncertainty ones = fit_joint_uncertainty(gps, {p.takes}, plain);
   EXPECT_EQ(ones.activities[0].factor(), Eigen::VectorXd::Ones(3));
+}
+
+// Activities are fitted on worker threads: the result must be that of one thread, bit for bit, and
+// activity n's factors must be those of gps[n] fitted alone (a mix-up of slots or order would show).
+TEST(JointUncertainty, FitIsTheSameForAnyNumberOfThreads) {
+  std::vector<GpModel> gps;
+  std::vector<std::vector<int>> groups;
+  const char* names[] = {"walk", "run", "jump", "wave", "sit"};
+  for (int n = 0; n < 5; ++n) {
+    Problem p = scaled_outputs(0.02 + 0.04 * n);
+    p.y.col(n % 3) *= 1.0 + 0.5 * n;  // different factors per activity
+    gps.push_back(fit(names[n], p));
+    groups.push_back(p.takes);
+  }
+  JointUncertaintyOptions one;
+  one.threads = 1;
+  const JointUncertainty ref = fit_joint_uncertainty(gps, groups, one);
+  ASSERT_EQ(ref.activities.size(), 5U);
+  std::vector<double> rms;
+  for (std::size_t n = 0; n < gps.size(); ++n) {
+    const JointUncertainty alone = fit_joint_uncertainty({gps[n]}, {groups[n]}, one);
+    EXPECT_EQ(ref.activities[n].activity, names[n]);
+    EXPECT_EQ(ref.activities[n].signal_scale, alone.activities[0].signal_scale) << n;
+    EXPECT_EQ(ref.activities[n].calibration, alone.activities[0].calibration) << n;
+    const LeaveGroupOut loo = leave_group_out(gps[n], groups[n]);
+    for (Eigen::Index i = 0; i < loo.variance.size(); ++i)
+      rms.push_back(std::sqrt(ref.activities[n].factor().mean() * loo.variance(i)));
+  }
+  EXPECT_NE(ref.activities[0].calibration, ref.activities[4].calibration);
+  std::sort(rms.begin(), rms.end());
+  EXPECT_EQ(ref.low_confidence_sigma, rms[static_cast<std::size_t>(std::floor(0.99 * 300))]);
+  for (unsigned threads : {2U, 3U, 8U, 0U}) {
+    JointUncertaintyOptions o;
+    o.threads = threads;
+    const JointUncertainty u = fit_joint_uncertainty(gps, groups, o);
+    ASSERT_EQ(u.activities.size(), ref.activities.size()) << threads;
+    for (std::size_t n = 0; n < gps.size(); ++n) {
+      EXPECT_EQ(u.activities[n].activity, ref.activities[n].activity) << threads;
+      EXPECT_EQ(u.activities[n].signal_scale, ref.activities[n].signal_scale) << threads << " " << n;
+      EXPECT_EQ(u.activities[n].calibration, ref.activities[n].calibration) << threads << " " << n;
+    }
+    EXPECT_EQ(u.low_confidence_sigma, ref.low_confidence_sigma) << threads;
+    EXPECT_EQ(u.low_confidence_quantile, ref.low_confidence_quantile) << threads;
+  }
+  // Bad labels of two activities: the error names the first of them, whatever the thread count.
+  groups[1].pop_back();
+  groups[3].pop_back();
+  for (unsigned threads : {1U, 2U, 5U}) {
+    JointUncertaintyOptions o;
+    o.threads = threads;
+    try {
+      (void)fit_joint_uncertainty(gps, groups, o);
+      ADD_FAILURE() << "no error with " << threads << " threads";
+    } catch (const InvalidArgument& e) {
+      EXPECT_NE(std::string(e.what()).find("training rows of 'run'"), std::string::npos) << e.what();
+    }
+  }
 }
 
 // Two activities with constant weights 0.7 / 0.3: an SVM without support vectors whose Platt

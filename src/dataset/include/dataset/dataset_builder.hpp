@@ -12,7 +12,8 @@
 // mocap frames, and frames the log does not cover are dropped.
 //
 // Noise seeds are derived from (options.seed, actor/sequence id, site), so a sequence's noise does not
-// depend on which other entries are built with it or in which order.
+// depend on which other entries are built with it or in which order; that is what lets
+// build_training_set build the takes on several threads with the same result.
 #pragma once
 
 #include "imupose/motion/body_model.hpp"
@@ -106,11 +107,15 @@ struct TrainingSet {
 /// Progress callback: (entries done, entries total, entry just built).
 using BuildProgress = std::function<void(int, int, const io::ManifestEntry&)>;
 
-/// Builds every entry (body models loaded once per path). Throws on the first entry that fails,
-/// naming it; validate the manifest first (load_manifest) to catch file problems up front.
+/// Builds every entry (body models loaded once per path, on the calling thread), the takes on up to
+/// `threads` threads (0: all cores). The set is the same for any thread count: sequences in manifest
+/// order, noise seeded per sequence. Throws the error of the first entry in manifest order that fails,
+/// naming it; validate the manifest first (load_manifest) to catch file problems up front. `progress`
+/// may be called from worker threads, but one call at a time, with `done` counting up in completion
+/// order (the entry passed is the one just built, not necessarily the done-th of the manifest).
 [[nodiscard]] TrainingSet build_training_set(const std::vector<io::ManifestEntry>& entries,
                                              const SynthesisOptions& options,
-                                             const BuildProgress& progress = {});
+                                             const BuildProgress& progress = {}, unsigned threads = 1);
 
 /// The raw sensor log of a take (readings at the take's frame times, utime = start_utime + t*1e6),
 /// with a comment naming the source. For posesynth --sensor-log and the demo log.

@@ -41,7 +41,8 @@ struct TrainOptions {
   /// per-output signal scales and a calibration on leave-one-sequence-out residuals of the training
   /// frames (contiguous blocks when an activity has a single sequence), and the low-confidence default.
   bool joint_uncertainty = true;
-  /// Fit activity GPs on this many threads (0: hardware concurrency).
+  /// Fit activity GPs and their per-joint uncertainty on this many threads (0: hardware concurrency);
+  /// the model does not depend on it.
   unsigned threads = 0;
 };
 

@@ -47,7 +47,9 @@ struct PersonTrainOptions {
   std::vector<double> svm_c_grid = log_grid(0.3, 300, 4);
   std::vector<double> svm_gamma_grid = log_grid(0.01, 1, 4);
   int svm_folds = 4;
-  unsigned threads = 0;  ///< GP fits in parallel over activities, SVM CV (0: all cores)
+  /// Worker threads of loading the takes, the GP fits (over activities), the per-joint uncertainty and
+  /// the SVM CV (0: all cores); the model does not depend on their number.
+  unsigned threads = 0;
 };
 
 /// One progress event: stage is "load", "gp" or "svm"; done/total count within the stage.
