@@ -189,7 +189,8 @@ class SmoSolver {
       const double yi = y_[i];
       if (table_ != nullptr) {
         // The same doubles rbf_kernel_row() gives below, read instead of recomputed.
-        gather_q_row(table_->row(table_row_[i]), table_row_.data(), y_.data(), y_[i], have, len, row);
+        gather_q_row(table_->row(table_row_[i]), static_cast<std::size_t>(table_->rows()), table_row_.data(),
+                     y_.data(), y_[i], have, len, row);
         return row;
       }
       rbf_kernel_row(x_.middleRows(a, n), x_.row(static_cast<Eigen::Index>(i)), opt_.gamma, tmp_);

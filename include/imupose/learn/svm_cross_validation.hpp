@@ -395,6 +395,18 @@ inline SvmTrainResult train_svm(const Eigen::Ref<const Eigen::MatrixXd>& x,
   o.shrinking = opt.shrinking;
   o.max_iterations = opt.max_iterations;
   o.threads = opt.threads;
+  // The final machines share one kernel table too when it fits the budget (bit-identical, see
+  // rbf_kernel_table.hpp): every class problem reads the same K.
+  std::unique_ptr<const detail::RbfKernelTable> table;
+  std::vector<Eigen::Index> table_rows;
+  if (opt.cv_kernel_table_bytes > 0 &&
+      detail::RbfKernelTable::bytes_for(static_cast<std::size_t>(l)) <= opt.cv_kernel_table_bytes) {
+    table = std::make_unique<const detail::RbfKernelTable>(z, o.gamma, detail::resolve_threads(opt.threads));
+    table_rows.resize(static_cast<std::size_t>(l));
+    std::iota(table_rows.begin(), table_rows.end(), Eigen::Index{0});
+    o.kernel_table = table.get();
+    o.kernel_rows = &table_rows;
+  }
   OneVsAllReport ova;
   SvmTrainResult result;
   result.model = train_one_vs_all(z, label, class_names, o, &ova);

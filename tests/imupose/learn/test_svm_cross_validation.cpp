@@ -163,6 +163,8 @@ TEST(TrainSvm, SharedKernelTableDoesNotChangeTheResult) {
   EXPECT_TRUE(computed.model.support_vectors == shared.model.support_vectors);
   EXPECT_TRUE(computed.model.coefficients == shared.model.coefficients);
   EXPECT_TRUE(computed.model.bias == shared.model.bias);
+  // The final machines read the table too (all 280 frames fit the budget), on the same iterations.
+  EXPECT_EQ(computed.report.iterations_per_class, shared.report.iterations_per_class);
 }
 
 TEST(TrainSvm, PlattSigmoidsIncreaseWithTheDecisionValue) {

@@ -5,6 +5,12 @@
 // entries go at a time with one hardware gather. The sign is applied by flipping the sign bit where
 // y_k differs from y_i, which for a kernel value (never negative, never NaN) is exactly the product
 // (y_i y_k) K_ik of the scalar code: both paths give the same doubles (test_kernel_row_gather.cpp).
+//
+// A cross-validation's table is larger than the last-level cache (3000 frames: 72 MB), so a gather's
+// entries come from memory, each one a dependent miss at a position the hardware prefetcher cannot
+// guess. The whole table row (3000 frames: 24 KB) is therefore requested first, one prefetch per cache
+// line, which lets the misses overlap: the CV benchmark took 0.69× the time with it on a machine with
+// a 32 MB L3 (docs/training.md).
 #pragma once
 
 #include <Eigen/Core>
@@ -46,9 +52,24 @@ __attribute__((target("avx2"))) inline void gather_q_row_avx2(const double* kern
 }
 #endif
 
-/// out[k] = y_i y[k] kernel_row[column[k]] for k in [first, last), on the CPU's best path.
-inline void gather_q_row(const double* kernel_row, const Eigen::Index* column, const signed char* y,
-                         signed char y_i, std::size_t first, std::size_t last, double* out) {
+/// Asks for the `length` doubles from `row` in the cache ahead of their use (a hint, no effect on
+/// results).
+inline void prefetch_row(const double* row, std::size_t length) {
+#if defined(__GNUC__) || defined(__clang__)
+  constexpr std::size_t kLine = 64 / sizeof(double);
+  for (std::size_t c = 0; c < length; c += kLine) __builtin_prefetch(row + c, 0, 3);
+#else
+  (void)row;
+  (void)length;
+#endif
+}
+
+/// out[k] = y_i y[k] kernel_row[column[k]] for k in [first, last), on the CPU's best path;
+/// `row_length` is the table row's length (every column[k] is below it), prefetched first.
+inline void gather_q_row(const double* kernel_row, std::size_t row_length, const Eigen::Index* column,
+                         const signed char* y, signed char y_i, std::size_t first, std::size_t last,
+                         double* out) {
+  prefetch_row(kernel_row, row_length);
 #ifdef IMUPOSE_AVX2_DISPATCH
   if (cpu_has_avx2()) {
     gather_q_row_avx2(kernel_row, column, y, y_i, first, last, out);
