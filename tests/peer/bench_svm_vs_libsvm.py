@@ -21,6 +21,10 @@ import sys
 import tempfile
 import time
 
+# The libsvm-official wheels are built with OpenMP and use every core for the kernel evaluations
+# unless told otherwise; the comparison is one thread against one (set before libsvm is loaded).
+os.environ["OMP_NUM_THREADS"] = "1"
+
 import numpy as np
 from libsvm.svmutil import svm_parameter, svm_predict, svm_problem, svm_train
 
