@@ -164,6 +164,12 @@ struct CvOutcome {
   std::vector<SvmGridPoint> grid;
 };
 
+/// True when a kernel table of `rows` samples fits SvmTrainOptions::cv_kernel_table_bytes.
+inline bool kernel_table_fits(Eigen::Index rows, const SvmTrainOptions& opt) {
+  return opt.cv_kernel_table_bytes > 0 &&
+         RbfKernelTable::bytes_for(static_cast<std::size_t>(rows)) <= opt.cv_kernel_table_bytes;
+}
+
 inline CvOutcome run_cross_validation(const Eigen::MatrixXd& z, const Eigen::VectorXi& label,
                                       const std::vector<std::string>& class_names,
                                       const Eigen::VectorXi& fold_of, int folds,
@@ -234,8 +240,7 @@ inline CvOutcome run_cross_validation(const Eigen::MatrixXd& z, const Eigen::Vec
   std::vector<double> gammas;
   for (const auto& p : pairs)
     if (std::find(gammas.begin(), gammas.end(), p.second) == gammas.end()) gammas.push_back(p.second);
-  const bool use_table = opt.cv_kernel_table_bytes > 0 &&
-                         RbfKernelTable::bytes_for(static_cast<std::size_t>(l)) <= opt.cv_kernel_table_bytes;
+  const bool use_table = kernel_table_fits(l, opt);
   for (const double gamma : gammas) {
     std::vector<std::size_t> batch;
     for (std::size_t g = 0; g < pairs.size(); ++g)
@@ -399,8 +404,7 @@ inline SvmTrainResult train_svm(const Eigen::Ref<const Eigen::MatrixXd>& x,
   // rbf_kernel_table.hpp): every class problem reads the same K.
   std::unique_ptr<const detail::RbfKernelTable> table;
   std::vector<Eigen::Index> table_rows;
-  if (opt.cv_kernel_table_bytes > 0 &&
-      detail::RbfKernelTable::bytes_for(static_cast<std::size_t>(l)) <= opt.cv_kernel_table_bytes) {
+  if (detail::kernel_table_fits(l, opt)) {
     table = std::make_unique<const detail::RbfKernelTable>(z, o.gamma, detail::resolve_threads(opt.threads));
     table_rows.resize(static_cast<std::size_t>(l));
     std::iota(table_rows.begin(), table_rows.end(), Eigen::Index{0});
