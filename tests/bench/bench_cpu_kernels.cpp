@@ -1,7 +1,7 @@
 // The per-frame kernels with a runtime-dispatched AVX2 path (detail/cpu_dispatch.hpp), each as its
-// portable (SSE2 in the default build) and its AVX2 version, at the sizes of the daemon's 6×500
-// model: the SVM's kernel row (2205 support vectors, d = 12) and one GP (M = 500, 35 outputs), and the
-// packed kernel expansion that the per-frame GP mean and SVM decision values run on.
+// portable (SSE2 in the default build) and its AVX2 version (the kernel expansion also AVX-512), at the sizes
+// of the daemon's 6×500 model: the SVM's kernel row (2205 support vectors, d = 12) and one GP (M = 500, 35
+// outputs), and the packed kernel expansion that the per-frame GP mean and SVM decision values run on.
 // BM_LowerSolve500 path:2 is the packed layout the Estimator uses. BM_PredictFrame/far is a GP frame far from
 // the training data, whose kernel values underflow: the case the subnormal flush of kernel_exp.hpp is for. In
 // builds that target AVX2 themselves (or other CPUs) only the portable rows run. IMUPOSE_NO_AVX2=1 makes the
@@ -33,14 +33,23 @@ Eigen::MatrixXd gaussian(Eigen::Index rows, Eigen::Index cols, std::uint32_t see
   return Eigen::MatrixXd::NullaryExpr(rows, cols, [&] { return n01(rng); });
 }
 
+enum class Isa { kPortable, kAvx2, kAvx512 };
+
+// True (and the benchmark marked skipped) when this build or CPU lacks the path.
+bool skip_unless_available(benchmark::State& state, Isa isa) {
+  if (isa == Isa::kPortable) return false;
+#ifdef IMUPOSE_AVX2_DISPATCH
+  if (isa == Isa::kAvx2 && imupose::detail::cpu_has_avx2()) return false;
+  if (isa == Isa::kAvx512 && imupose::detail::cpu_has_avx512()) return false;
+#endif
+  state.SkipWithError(isa == Isa::kAvx2 ? "no AVX2 path in this build or on this CPU"
+                                        : "no AVX-512 path in this build or on this CPU");
+  return true;
+}
+
 // range(0): 0 portable, 1 AVX2.
 bool skip_unless_available(benchmark::State& state) {
-  if (state.range(0) == 0) return false;
-#ifdef IMUPOSE_AVX2_DISPATCH
-  if (imupose::detail::cpu_has_avx2()) return false;
-#endif
-  state.SkipWithError("no AVX2 path in this build or on this CPU");
-  return true;
+  return skip_unless_available(state, state.range(0) == 0 ? Isa::kPortable : Isa::kAvx2);
 }
 
 void BM_KernelExp2205(benchmark::State& state) {
@@ -112,7 +121,7 @@ BENCHMARK(BM_LowerSolve500)
 // The per-frame kernel expansion (detail/kernel_expansion.hpp) as the GP mean (range(1) = 0: M = 500,
 // d = 8, D = 35) and the SVM decision values (1: 2000 support vectors, d = 8, 6 classes) evaluate it.
 void BM_KernelExpansion(benchmark::State& state) {
-  if (skip_unless_available(state)) return;
+  if (skip_unless_available(state, static_cast<Isa>(state.range(0)))) return;
   const bool gp = state.range(1) == 0;
   const Eigen::Index n = gp ? 500 : 2000;
   const Eigen::Index outputs = gp ? 35 : 6;
@@ -127,16 +136,19 @@ void BM_KernelExpansion(benchmark::State& state) {
     const double* z = probes.data() + 8 * (i++ & 63);
     if (state.range(0) == 0) e.evaluate_generic(z, scaled.data(), nullptr, out.data());
 #ifdef IMUPOSE_AVX2_DISPATCH
-    else
+    else if (state.range(0) == 1)
       e.evaluate_avx2(z, scaled.data(), nullptr, out.data());
+    else
+      e.evaluate_avx512(z, scaled.data(), nullptr, out.data());
 #endif
     benchmark::DoNotOptimize(out.data());
     benchmark::ClobberMemory();
   }
 }
+// isa: 0 portable, 1 AVX2, 2 AVX-512.
 BENCHMARK(BM_KernelExpansion)
-    ->ArgNames({"avx2", "svm"})
-    ->ArgsProduct({{0, 1}, {0, 1}})
+    ->ArgNames({"isa", "svm"})
+    ->ArgsProduct({{0, 1, 2}, {0, 1}})
     ->Unit(benchmark::kMicrosecond);
 
 // One GP frame (mean + variance, M = 500, d = 12, D = 35) through the library's dispatch, near the

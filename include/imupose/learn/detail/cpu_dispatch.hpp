@@ -1,8 +1,9 @@
 // Runtime CPU dispatch for the few per-frame kernels that are worth it (kernel_exp.hpp,
-// squared_distances.hpp, lower_solve.hpp). Builds for baseline x86-64 (SSE2, the portable default) get
-// an AVX2 version of each, compiled through the `target` function attribute and chosen once per
-// process from CPUID; builds that already target AVX2 (-DIMUPOSE_NATIVE=ON) and other architectures
-// use the plain (Eigen) code, which the compiler vectorises for them.
+// squared_distances.hpp, lower_solve.hpp, ...). Builds for baseline x86-64 (SSE2, the portable default)
+// get an AVX2 version of each (the kernel expansion also an AVX-512 one), compiled through the `target`
+// function attribute and chosen once per process from CPUID; builds that already target AVX2
+// (-DIMUPOSE_NATIVE=ON) and other architectures use the plain (Eigen) code, which the compiler vectorises for
+// them.
 #pragma once
 
 #if !defined(__AVX2__) && (defined(__x86_64__) || defined(__i386__)) && \
@@ -25,6 +26,20 @@ inline bool cpu_has_avx2() noexcept {
     if (off != nullptr && off[0] != '\0' && off[0] != '0') return false;
     __builtin_cpu_init();
     return __builtin_cpu_supports("avx2") != 0 && __builtin_cpu_supports("fma") != 0;
+  }();
+  return has;
+}
+
+/// True when cpu_has_avx2() and the CPU and the OS also support AVX-512F (the 512-bit registers and
+/// their mask registers), read once. Only the per-frame kernel expansion has an AVX-512 path
+/// (kernel_expansion.hpp). IMUPOSE_NO_AVX512=1 forces the AVX2 path instead (IMUPOSE_NO_AVX2=1 turns
+/// off both).
+inline bool cpu_has_avx512() noexcept {
+  static const bool has = [] {
+    const char* off = std::getenv("IMUPOSE_NO_AVX512");
+    if (off != nullptr && off[0] != '\0' && off[0] != '0') return false;
+    __builtin_cpu_init();
+    return cpu_has_avx2() && __builtin_cpu_supports("avx512f") != 0;
   }();
   return has;
 }

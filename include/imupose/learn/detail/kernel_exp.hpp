@@ -134,6 +134,40 @@ __attribute__((target("avx2,fma"))) inline __m256d kernel_exp_fma_lanes_bounded(
   return _mm256_andnot_pd(flushed, out);
 }
 
+/// a + b·r on eight lanes (polynomial_pair's AVX-512 form).
+__attribute__((target("avx512f,avx2,fma"))) inline __m512d polynomial_pair_avx512(__m512d r, double a,
+                                                                                  double b) noexcept {
+  return _mm512_fmadd_pd(_mm512_set1_pd(b), r, _mm512_set1_pd(a));
+}
+
+/// kernel_exp_fma_lanes_bounded on eight lanes: the same operations lane by lane, so each lane's value
+/// is bitwise the four-lane version's (tests/imupose/learn/detail/test_kernel_exp.cpp). Only called
+/// when the CPU has AVX-512F (cpu_has_avx512()).
+__attribute__((target("avx512f,avx2,fma"))) inline __m512d kernel_exp_fma_lanes_bounded_avx512(
+    __m512d x) noexcept {
+  // Lanes at or above the flush exponent are kept: the complement of the four-lane NGE_UQ test (NaN too).
+  const __mmask8 keep = _mm512_cmp_pd_mask(x, _mm512_set1_pd(kKernelExpFlushExponent), _CMP_GE_OQ);
+  const __m512d shift = _mm512_set1_pd(6755399441055744.0);  // 1.5·2^52
+  const __m512d shifted = _mm512_fmadd_pd(x, _mm512_set1_pd(1.4426950408889634073599), shift);
+  const __m512d n = _mm512_sub_pd(shifted, shift);
+  __m512d r = _mm512_fnmadd_pd(n, _mm512_set1_pd(0.693145751953125), x);
+  r = _mm512_fnmadd_pd(n, _mm512_set1_pd(1.42860682030941723212e-6), r);
+  const __m512d r2 = _mm512_mul_pd(r, r);
+  const __m512d r4 = _mm512_mul_pd(r2, r2);
+  const __m512d q0 = _mm512_fmadd_pd(polynomial_pair_avx512(r, 1.0 / 24, 1.0 / 120), r2,
+                                     polynomial_pair_avx512(r, 1.0 / 2, 1.0 / 6));
+  const __m512d q1 = _mm512_fmadd_pd(polynomial_pair_avx512(r, 1.0 / 40320, 1.0 / 362880), r2,
+                                     polynomial_pair_avx512(r, 1.0 / 720, 1.0 / 5040));
+  const __m512d q2 = _mm512_fmadd_pd(polynomial_pair_avx512(r, 1.0 / 479001600, 1.0 / 6227020800), r2,
+                                     polynomial_pair_avx512(r, 1.0 / 3628800, 1.0 / 39916800));
+  const __m512d q = _mm512_fmadd_pd(_mm512_fmadd_pd(q2, r4, q1), r4, q0);
+  const __m512d p = _mm512_add_pd(_mm512_set1_pd(1.0), _mm512_fmadd_pd(r2, q, r));
+  // The zero-masked shift: GCC 12's unmasked _mm512_slli_epi64 warns of its own undefined operand.
+  const __m512i scale = _mm512_maskz_slli_epi64(0xFF, _mm512_castpd_si512(shifted), 52);
+  const __m512d out = _mm512_castsi512_pd(_mm512_add_epi64(_mm512_castpd_si512(p), scale));
+  return _mm512_maskz_mov_pd(keep, out);
+}
+
 /// Four lanes of exp(x), flushed to 0 like kernel_exp (values below 1e-300 never appear: exponents
 /// below kKernelExpFlushExponent give 0) and clamped at 709 above (exp(709) ≈ 8e307, still finite):
 /// kernel_exp_fma_lanes_bounded after the clamp. Within 2 ulps of std::exp. Only called when the CPU

@@ -5,18 +5,20 @@
 //
 // PackedKernelExpansion is a copy of X and C re-laid for one streaming pass, derived once from the
 // model (never stored in a file; the model keeps its own matrices):
-//  - the centres pre-scaled, u_i = s ∘ X_i, in blocks of four: block b holds u_{4b+l, f} at
-//    [b·4d + 4f + l], so the four lanes of one feature are one load and a block one sequential read;
-//    with them o − |u_i|², for the expanded exponent of the AVX2 path;
+//  - the centres pre-scaled, u_i = s ∘ X_i, in blocks of eight: block b holds u_{8b+l, f} at
+//    [b·8d + 8f + l], so the eight (AVX-512) or four (AVX2: half a block) lanes of one feature are one
+//    load and a block one sequential read; with them o − |u_i|², for the expanded exponent of the
+//    vector paths;
 //  - C by centre: row i holds C_i's D values, padded to a multiple of four, in panels of at most 36
-//    outputs (nine four-lane vectors; D = 35 is one panel), each panel n4 rows (n rounded up to four)
+//    outputs (nine four-lane vectors; D = 35 is one panel), each panel n8 rows (n rounded up to eight)
 //    one after the other. The outputs are then f += k_i · C_i: one kernel value broadcast against
 //    nine accumulators that stay in registers while C streams past once, read in order;
 // padded with zero centres and zero coefficients (the padded kernel values add nothing), 64-byte aligned.
 // evaluate() works through the centres in chunks of kChunk, the kernel values of a chunk in a buffer on
 // the stack (they never leave L1).
 //
-// On AVX2+FMA CPUs (portable x86-64 build) the first panel is fused with the kernel values: each
+// On AVX2+FMA CPUs (portable x86-64 build) the first panel is fused with the kernel values (on AVX-512
+// CPUs the same with eight lanes, see chunk_avx512): each
 // iteration computes the exponents and exp of the next four centres and adds the current four rows,
 // so that the out-of-order core has exp's long dependency chain and the rows' independent FMAs side by
 // side. The exponent is expanded as o − |u_i|² − |q|² + u_i·2q (q = s ∘ z; one FMA per feature, the
@@ -45,6 +47,52 @@
 
 namespace imupose::detail {
 
+// The first features of a kernel exponent, entered at the model's d (Duff's device): a loop over d = 8
+// features would cost as many instructions as its FMAs, once per block of centres. ADD(f, sum) adds
+// feature f to `even` or `odd` (two partial sums halve the dependency chain); the AVX2 and AVX-512
+// paths expand it with their own vectors, in the same order, so their exponents are bitwise equal.
+#define IMUPOSE_ADD_UNROLLED_FEATURES(count, ADD) \
+  switch (count) {                                \
+    case 12:                                      \
+      ADD(11, odd);                               \
+      [[fallthrough]];                            \
+    case 11:                                      \
+      ADD(10, even);                              \
+      [[fallthrough]];                            \
+    case 10:                                      \
+      ADD(9, odd);                                \
+      [[fallthrough]];                            \
+    case 9:                                       \
+      ADD(8, even);                               \
+      [[fallthrough]];                            \
+    case 8:                                       \
+      ADD(7, odd);                                \
+      [[fallthrough]];                            \
+    case 7:                                       \
+      ADD(6, even);                               \
+      [[fallthrough]];                            \
+    case 6:                                       \
+      ADD(5, odd);                                \
+      [[fallthrough]];                            \
+    case 5:                                       \
+      ADD(4, even);                               \
+      [[fallthrough]];                            \
+    case 4:                                       \
+      ADD(3, odd);                                \
+      [[fallthrough]];                            \
+    case 3:                                       \
+      ADD(2, even);                               \
+      [[fallthrough]];                            \
+    case 2:                                       \
+      ADD(1, odd);                                \
+      [[fallthrough]];                            \
+    case 1:                                       \
+      ADD(0, even);                               \
+      [[fallthrough]];                            \
+    default:                                      \
+      break;                                      \
+  }
+
 /// std::vector storage on 64-byte (cache-line) boundaries.
 template <class T>
 struct CacheLineAllocator {
@@ -62,6 +110,9 @@ struct CacheLineAllocator {
 class PackedKernelExpansion {
  public:
   static constexpr Eigen::Index kLanes = 4;
+  /// Centres per block of the centre layout: AVX-512's eight lanes (the four-lane paths read half a
+  /// block; n is padded to a multiple of eight).
+  static constexpr Eigen::Index kBlockLanes = 8;
   /// Centres per chunk: 2 KB of kernel values on the stack.
   static constexpr Eigen::Index kChunk = 256;
   /// Four-lane accumulators per panel of outputs: nine, the kernel value and the loaded row fit
@@ -78,18 +129,20 @@ class PackedKernelExpansion {
                         const Eigen::Ref<const Eigen::MatrixXd>& coefficients)
       : n_(centres.rows()),
         n4_((centres.rows() + kLanes - 1) / kLanes * kLanes),
+        n8_((centres.rows() + kBlockLanes - 1) / kBlockLanes * kBlockLanes),
         d_(centres.cols()),
         outputs_(coefficients.cols()),
         offset_(offset),
         scale_(scale.data(), scale.data() + scale.size()),
-        centres_(static_cast<std::size_t>(n4_ * d_), 0.0),
-        offset_minus_norms_(static_cast<std::size_t>(n4_), offset) {
+        centres_(static_cast<std::size_t>(n8_ * d_), 0.0),
+        offset_minus_norms_(static_cast<std::size_t>(n8_), offset) {
     eigen_assert(scale.size() == d_ && coefficients.rows() == n_);
     for (Eigen::Index i = 0; i < n_; ++i) {
       double norm = 0.0;
       for (Eigen::Index f = 0; f < d_; ++f) {
         const double u = scale(f) * centres(i, f);
-        centres_[static_cast<std::size_t>((i / kLanes) * kLanes * d_ + f * kLanes + i % kLanes)] = u;
+        centres_[static_cast<std::size_t>((i / kBlockLanes) * kBlockLanes * d_ + f * kBlockLanes +
+                                          i % kBlockLanes)] = u;
         norm += u * u;
       }
       offset_minus_norms_[static_cast<std::size_t>(i)] = offset - norm;
@@ -101,7 +154,7 @@ class PackedKernelExpansion {
       panel.vectors = (panel.outputs + kLanes - 1) / kLanes;
       panel.offset = static_cast<Eigen::Index>(coefficients_.size());
       const Eigen::Index width = panel.vectors * kLanes;
-      coefficients_.resize(coefficients_.size() + static_cast<std::size_t>(n4_ * width), 0.0);
+      coefficients_.resize(coefficients_.size() + static_cast<std::size_t>(n8_ * width), 0.0);
       for (Eigen::Index i = 0; i < n_; ++i)
         for (Eigen::Index j = 0; j < panel.outputs; ++j)
           coefficients_[static_cast<std::size_t>(panel.offset + i * width + j)] = coefficients(i, first + j);
@@ -114,24 +167,33 @@ class PackedKernelExpansion {
   [[nodiscard]] Eigen::Index outputs() const noexcept { return outputs_; }
 
   /// out (D) = f(z); `scaled` (d) is scratch for the scaled z; `kernel` (n), if not null, receives the
-  /// k_i. noexcept and allocation-free. Takes the AVX2 path when the CPU has it (detail/cpu_dispatch.hpp).
+  /// k_i. noexcept and allocation-free. Takes the AVX-512 path, else the AVX2 one, when the CPU has it
+  /// (detail/cpu_dispatch.hpp).
   void evaluate(const double* z, double* scaled, double* kernel, double* out) const noexcept {
 #ifdef IMUPOSE_AVX2_DISPATCH
-    evaluate_on(cpu_has_avx2(), z, scaled, kernel, out);
+    evaluate_on(cpu_has_avx512() ? Isa::kAvx512
+                : cpu_has_avx2() ? Isa::kAvx2
+                                 : Isa::kPortable,
+                z, scaled, kernel, out);
 #else
-    evaluate_on(false, z, scaled, kernel, out);
+    evaluate_on(Isa::kPortable, z, scaled, kernel, out);
 #endif
   }
 
-  /// The portable path, whatever the CPU (for the tests and benchmarks that compare both).
+  /// The portable path, whatever the CPU (for the tests and benchmarks that compare the paths).
   void evaluate_generic(const double* z, double* scaled, double* kernel, double* out) const noexcept {
-    evaluate_on(false, z, scaled, kernel, out);
+    evaluate_on(Isa::kPortable, z, scaled, kernel, out);
   }
 
 #ifdef IMUPOSE_AVX2_DISPATCH
   /// The AVX2+FMA path; only on a CPU with both (cpu_has_avx2()).
   void evaluate_avx2(const double* z, double* scaled, double* kernel, double* out) const noexcept {
-    evaluate_on(true, z, scaled, kernel, out);
+    evaluate_on(Isa::kAvx2, z, scaled, kernel, out);
+  }
+
+  /// The AVX-512 path; only on a CPU with AVX-512F, AVX2 and FMA (cpu_has_avx512()).
+  void evaluate_avx512(const double* z, double* scaled, double* kernel, double* out) const noexcept {
+    evaluate_on(Isa::kAvx512, z, scaled, kernel, out);
   }
 #endif
 
@@ -171,20 +233,26 @@ class PackedKernelExpansion {
     visit(std::integral_constant<int, V>{});
   }
 
-  void evaluate_on(bool avx2, const double* z, double* scaled, double* kernel, double* out) const noexcept {
+  enum class Isa { kPortable, kAvx2, kAvx512 };
+
+  void evaluate_on(Isa isa, const double* z, double* scaled, double* kernel, double* out) const noexcept {
     double q_norm = 0.0;
     for (Eigen::Index f = 0; f < d_; ++f) {
       const double q = scale_[static_cast<std::size_t>(f)] * z[f];
       q_norm += q * q;
-      // The AVX2 path's exponent takes u_i·2q (exact doubling), the portable one u_i − q.
-      scaled[f] = avx2 ? 2.0 * q : q;
+      // The vector paths' exponent takes u_i·2q (exact doubling), the portable one u_i − q.
+      scaled[f] = isa != Isa::kPortable ? 2.0 * q : q;
     }
     for (Eigen::Index j = 0; j < outputs_; ++j) out[j] = 0.0;
     alignas(64) double k[kChunk];
-    for (Eigen::Index start = 0; start < n4_; start += kChunk) {
-      const Eigen::Index len = std::min(kChunk, n4_ - start);
+    // The eight-lane path runs over the centres padded to eight, the others to four.
+    const Eigen::Index padded = isa == Isa::kAvx512 ? n8_ : n4_;
+    for (Eigen::Index start = 0; start < padded; start += kChunk) {
+      const Eigen::Index len = std::min(kChunk, padded - start);
 #ifdef IMUPOSE_AVX2_DISPATCH
-      if (avx2)
+      if (isa == Isa::kAvx512)
+        chunk_avx512(scaled, q_norm, start, len, k, out);
+      else if (isa == Isa::kAvx2)
         chunk_avx2(scaled, q_norm, start, len, k, out);
       else
 #endif
@@ -192,13 +260,13 @@ class PackedKernelExpansion {
       if (kernel != nullptr) std::copy(k, k + std::min(len, n_ - start), kernel + start);
     }
 #ifndef IMUPOSE_AVX2_DISPATCH
-    (void)avx2;
     (void)q_norm;
 #endif
   }
 
+  /// The centres from `first` (a multiple of four): feature f of centre first + l at [f·kBlockLanes + l].
   [[nodiscard]] const double* block(Eigen::Index first) const noexcept {
-    return centres_.data() + first * d_;  // first is a multiple of kLanes: block first/4 · 4d
+    return centres_.data() + (first / kBlockLanes) * kBlockLanes * d_ + first % kBlockLanes;
   }
 
   [[nodiscard]] const double* rows(const Panel& panel, Eigen::Index first) const noexcept {
@@ -221,7 +289,7 @@ class PackedKernelExpansion {
       double r[kLanes] = {0.0, 0.0, 0.0, 0.0};
       for (Eigen::Index f = 0; f < d_; ++f)
         for (Eigen::Index l = 0; l < kLanes; ++l) {
-          const double t = u[f * kLanes + l] - q[f];
+          const double t = u[f * kBlockLanes + l] - q[f];
           r[l] += t * t;
         }
       for (Eigen::Index l = 0; l < kLanes; ++l) k[b + l] = offset_ - r[l];
@@ -276,7 +344,7 @@ class PackedKernelExpansion {
 
   __attribute__((target("avx2,fma"), always_inline)) static inline void add_feature_avx2(
       const double* u, const double* q2, Eigen::Index f, __m256d& sum) noexcept {
-    sum = _mm256_fmadd_pd(_mm256_load_pd(u + f * kLanes), _mm256_broadcast_sd(q2 + f), sum);
+    sum = _mm256_fmadd_pd(_mm256_load_pd(u + f * kBlockLanes), _mm256_broadcast_sd(q2 + f), sum);
   }
 
   /// Four kernel values from `first` (a multiple of four), from 2q (`q2`): exponent
@@ -291,48 +359,10 @@ class PackedKernelExpansion {
     __m256d even = _mm256_add_pd(_mm256_load_pd(offset_minus_norms_.data() + first), neg_q_norm);
     __m256d odd = _mm256_setzero_pd();
     for (Eigen::Index f = kUnrolledFeatures; f < d_; ++f) add_feature_avx2(u, q2, f, even);
-    // The first features unrolled, entered at the model's d (Duff's device): a loop over d = 8
-    // features would cost as many instructions as its FMAs, once per block of four centres.
-    switch (std::min(d_, kUnrolledFeatures)) {
-      case 12:
-        add_feature_avx2(u, q2, 11, odd);
-        [[fallthrough]];
-      case 11:
-        add_feature_avx2(u, q2, 10, even);
-        [[fallthrough]];
-      case 10:
-        add_feature_avx2(u, q2, 9, odd);
-        [[fallthrough]];
-      case 9:
-        add_feature_avx2(u, q2, 8, even);
-        [[fallthrough]];
-      case 8:
-        add_feature_avx2(u, q2, 7, odd);
-        [[fallthrough]];
-      case 7:
-        add_feature_avx2(u, q2, 6, even);
-        [[fallthrough]];
-      case 6:
-        add_feature_avx2(u, q2, 5, odd);
-        [[fallthrough]];
-      case 5:
-        add_feature_avx2(u, q2, 4, even);
-        [[fallthrough]];
-      case 4:
-        add_feature_avx2(u, q2, 3, odd);
-        [[fallthrough]];
-      case 3:
-        add_feature_avx2(u, q2, 2, even);
-        [[fallthrough]];
-      case 2:
-        add_feature_avx2(u, q2, 1, odd);
-        [[fallthrough]];
-      case 1:
-        add_feature_avx2(u, q2, 0, even);
-        [[fallthrough]];
-      default:
-        break;
-    }
+      // The first features unrolled (IMUPOSE_ADD_UNROLLED_FEATURES, at the top of the file).
+#define IMUPOSE_ADD_FEATURE(f, sum) add_feature_avx2(u, q2, f, sum)
+    IMUPOSE_ADD_UNROLLED_FEATURES(std::min(d_, kUnrolledFeatures), IMUPOSE_ADD_FEATURE)
+#undef IMUPOSE_ADD_FEATURE
     return kernel_exp_fma_lanes_bounded(_mm256_min_pd(upper, _mm256_add_pd(even, odd)));
   }
 
@@ -406,10 +436,101 @@ class PackedKernelExpansion {
     store_sums_avx2<V>(acc, sums);
     sums.store(panel, out);
   }
+
+  // The AVX-512 path: eight centres per kernel block, and the rows of the first panel two centres at
+  // a time. A pair of rows is 2·4V doubles, V whole 512-bit vectors (V = 9 for D = 35: nine loads and
+  // FMAs for two rows, 64-byte aligned, where 36-wide rows alone would straddle cache lines), with
+  // the two kernel values broadcast to their lanes; the halves of the sums are added at the end of the
+  // chunk. The kernel values are bitwise the AVX2 path's; the outputs round differently (two partial
+  // sums per output).
+  void chunk_avx512(const double* q2, double q_norm, Eigen::Index start, Eigen::Index len, double* k,
+                    double* out) const noexcept {
+    if (panels_.empty()) {
+      fused_rows_avx512<0>(Panel{}, q2, q_norm, start, len, k, out);
+      return;
+    }
+    with_vectors(panels_.front().vectors, [&](auto vectors) {
+      fused_rows_avx512<decltype(vectors)::value>(panels_.front(), q2, q_norm, start, len, k, out);
+    });
+    for (std::size_t p = 1; p < panels_.size(); ++p)
+      with_vectors(panels_[p].vectors, [&](auto vectors) {
+        accumulate_rows_avx2<decltype(vectors)::value>(panels_[p], k, start, len, out);
+      });
+  }
+
+  __attribute__((target("avx512f,avx2,fma"), always_inline)) static inline void add_feature_avx512(
+      const double* u, const double* q2, Eigen::Index f, __m512d& sum) noexcept {
+    sum = _mm512_fmadd_pd(_mm512_load_pd(u + f * kBlockLanes), _mm512_set1_pd(q2[f]), sum);
+  }
+
+  /// kernel_block_avx2 for the eight centres from `first` (a multiple of eight), in the same order.
+  __attribute__((target("avx512f,avx2,fma"), always_inline)) inline __m512d kernel_block_avx512(
+      const double* q2, __m512d neg_q_norm, __m512d upper, Eigen::Index first) const noexcept {
+    const double* u = block(first);
+    __m512d even = _mm512_add_pd(_mm512_load_pd(offset_minus_norms_.data() + first), neg_q_norm);
+    __m512d odd = _mm512_setzero_pd();
+    for (Eigen::Index f = kUnrolledFeatures; f < d_; ++f) add_feature_avx512(u, q2, f, even);
+#define IMUPOSE_ADD_FEATURE(f, sum) add_feature_avx512(u, q2, f, sum)
+    IMUPOSE_ADD_UNROLLED_FEATURES(std::min(d_, kUnrolledFeatures), IMUPOSE_ADD_FEATURE)
+#undef IMUPOSE_ADD_FEATURE
+    // Zero-masked min: GCC 12's unmasked _mm512_min_pd warns of its own undefined operand.
+    return kernel_exp_fma_lanes_bounded_avx512(_mm512_maskz_min_pd(0xFF, upper, _mm512_add_pd(even, odd)));
+  }
+
+  /// acc[0..V) += the rows of the eight centres from `c` times their kernel values k[0..8), as four
+  /// pairs of rows (see above): vector v of a pair holds the pair's doubles [8v, 8v + 8), from the first
+  /// row below 4V and from the second above (the middle vector of an odd V has both).
+  template <int V>
+  __attribute__((target("avx512f,avx2,fma"), always_inline)) static inline void add_row_pairs_avx512(
+      const double* k, const double* c, __m512d* acc) noexcept {
+    constexpr int kRowWidth = V * static_cast<int>(kLanes);
+#pragma GCC unroll 4
+    for (int pair = 0; pair < 4; ++pair) {
+      const __m512d k0 = _mm512_set1_pd(k[2 * pair]);
+      const __m512d k1 = _mm512_set1_pd(k[2 * pair + 1]);
+      const __m512d split = _mm512_mask_blend_pd(0xF0, k0, k1);  // lanes 4..7 from the second row
+      const double* rows = c + pair * 2 * kRowWidth;
+#pragma GCC unroll 9
+      for (int v = 0; v < V; ++v) {
+        const __m512d kv = 8 * v + 8 <= kRowWidth ? k0 : 8 * v >= kRowWidth ? k1 : split;
+        acc[v] = _mm512_fmadd_pd(_mm512_load_pd(rows + 8 * v), kv, acc[v]);
+      }
+    }
+  }
+
+  /// fused_rows_avx2 on eight lanes: the chunk's kernel values into k and the first panel's outputs.
+  template <int V>
+  __attribute__((target("avx512f,avx2,fma"))) void fused_rows_avx512(const Panel& panel, const double* q2,
+                                                                     double q_norm, Eigen::Index start,
+                                                                     Eigen::Index len, double* k,
+                                                                     double* out) const noexcept {
+    const __m512d upper = _mm512_set1_pd(std::min(offset_, 709.0));
+    const __m512d neg_q_norm = _mm512_set1_pd(-q_norm);
+    _mm512_store_pd(k, kernel_block_avx512(q2, neg_q_norm, upper, start));  // len >= 8
+    __m512d acc[V > 0 ? V : 1];
+#pragma GCC unroll 9
+    for (int v = 0; v < V; ++v) acc[v] = _mm512_setzero_pd();
+    const double* c = rows(panel, start);
+    for (Eigen::Index b = 0; b < len; b += kBlockLanes, c += kBlockLanes * V * kLanes) {
+      if (b + kBlockLanes < len)
+        _mm512_store_pd(k + b + kBlockLanes,
+                        kernel_block_avx512(q2, neg_q_norm, upper, start + b + kBlockLanes));
+      if constexpr (V > 0) add_row_pairs_avx512<V>(k + b, c, acc);
+    }
+    if constexpr (V > 0) {
+      constexpr int kRowWidth = V * static_cast<int>(kLanes);
+      alignas(64) double halves[2 * kRowWidth];
+#pragma GCC unroll 9
+      for (int v = 0; v < V; ++v) _mm512_store_pd(halves + 8 * v, acc[v]);
+      for (Eigen::Index j = 0; j < panel.outputs; ++j)
+        out[panel.first_output + j] += halves[j] + halves[kRowWidth + j];
+    }
+  }
 #endif
 
   Eigen::Index n_ = 0;
   Eigen::Index n4_ = 0;
+  Eigen::Index n8_ = 0;
   Eigen::Index d_ = 0;
   Eigen::Index outputs_ = 0;
   double offset_ = 0.0;
@@ -419,5 +540,7 @@ class PackedKernelExpansion {
   std::vector<double, CacheLineAllocator<double>> coefficients_;        // the panels, one after another
   std::vector<Panel> panels_;
 };
+
+#undef IMUPOSE_ADD_UNROLLED_FEATURES
 
 }  // namespace imupose::detail

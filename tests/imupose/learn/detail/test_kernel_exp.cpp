@@ -1,6 +1,7 @@
 // detail::kernel_exp: within 2 ulps of std::exp, Eigen's own array exp bit for bit apart from the
 // subnormal flush, the flush itself, and the dispatched AVX2 path bitwise equal to the portable one;
-// kernel_exp_fma_lanes within 2 ulps of std::exp with the same flush.
+// kernel_exp_fma_lanes within 2 ulps of std::exp with the same flush, and its eight-lane AVX-512 form
+// bitwise equal to it.
 #include "imupose/learn/detail/kernel_exp.hpp"
 
 #include <gtest/gtest.h>
@@ -21,6 +22,14 @@ namespace {
 #ifdef IMUPOSE_AVX2_DISPATCH
 __attribute__((target("avx2,fma"))) void exp_fma_four(const double* x, double* y) {
   _mm256_storeu_pd(y, kernel_exp_fma_lanes(_mm256_loadu_pd(x)));
+}
+
+__attribute__((target("avx2,fma"))) void exp_bounded_four(const double* x, double* y) {
+  _mm256_storeu_pd(y, kernel_exp_fma_lanes_bounded(_mm256_loadu_pd(x)));
+}
+
+__attribute__((target("avx512f,avx2,fma"))) void exp_bounded_eight(const double* x, double* y) {
+  _mm512_storeu_pd(y, kernel_exp_fma_lanes_bounded_avx512(_mm512_loadu_pd(x)));
 }
 #endif
 
@@ -156,6 +165,37 @@ TEST(KernelExp, FmaLanesFlushAndClampLikeKernelExp) {
   EXPECT_GE(edge[1], kKernelExpFlushBelow);
   EXPECT_NEAR(edge[1], std::exp(kKernelExpFlushExponent), 2e-16 * std::exp(kKernelExpFlushExponent));
   EXPECT_EQ(edge[2], 0.0);
+#endif
+}
+
+}  // namespace
+}  // namespace imupose::detail
+
+namespace imupose::detail {
+namespace {
+
+// The eight-lane exp is the four-lane one lane by lane: every value bitwise equal, over the whole
+// range, across the flush exponent, at the special values and at NaN.
+TEST(KernelExp, EightLanesEqualFourLanesBitwise) {
+  SKIP_WITHOUT_AVX512();
+#ifdef IMUPOSE_AVX2_DISPATCH
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-760.0, 709.0);
+  std::uniform_real_distribution<double> small(-1.0, 1.0);
+  std::vector<double> x(40000);
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = i % 2 == 0 ? u(rng) : small(rng);
+  for (double v : {0.0, -0.0, 1.0, -1.0, 709.0, -690.0, kKernelExpFlushExponent,
+                   std::nextafter(kKernelExpFlushExponent, -HUGE_VAL), -1e300,
+                   -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()})
+    x.push_back(v);
+  while (x.size() % 8 != 0) x.push_back(0.25);
+  std::vector<double> four(x.size());
+  std::vector<double> eight(x.size());
+  for (std::size_t i = 0; i < x.size(); i += 4) exp_bounded_four(x.data() + i, four.data() + i);
+  for (std::size_t i = 0; i < x.size(); i += 8) exp_bounded_eight(x.data() + i, eight.data() + i);
+  for (std::size_t i = 0; i < x.size(); ++i)
+    ASSERT_TRUE(testing::bitwise_equal(eight[i], four[i]))
+        << "x = " << x[i] << ": " << eight[i] << " vs " << four[i];
 #endif
 }
 

@@ -1,6 +1,7 @@
-// detail::PackedKernelExpansion: equal to the straightforward Eigen expression C^T exp(o - r) on both
-// dispatch paths, for sizes that are and are not multiples of the lane width and the chunk; kernel
-// values written for exactly n centres; exact zeros far from every centre.
+// detail::PackedKernelExpansion: equal to the straightforward Eigen expression C^T exp(o - r) on every
+// dispatch path (portable, AVX2, AVX-512; the last with the AVX2 kernel values bit for bit), for sizes that
+// are and are not multiples of the lane width and the chunk; kernel values written for exactly n centres;
+// exact zeros far from every centre.
 #include "imupose/learn/detail/kernel_expansion.hpp"
 
 #include <gtest/gtest.h>
@@ -8,6 +9,7 @@
 #include <Eigen/Core>
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <random>
 #include <vector>
@@ -45,7 +47,7 @@ Eigen::VectorXd reference_kernel(const Problem& p) {
   return (p.offset - r).exp().matrix();
 }
 
-enum class Path { kDispatched, kGeneric, kAvx2 };
+enum class Path { kDispatched, kGeneric, kAvx2, kAvx512 };
 
 void evaluate(const PackedKernelExpansion& e, Path path, const Eigen::VectorXd& z, Eigen::VectorXd& scaled,
               double* kernel, Eigen::VectorXd& out) {
@@ -61,14 +63,19 @@ void evaluate(const PackedKernelExpansion& e, Path path, const Eigen::VectorXd& 
       e.evaluate_avx2(z.data(), scaled.data(), kernel, out.data());
 #endif
       break;
+    case Path::kAvx512:
+#ifdef IMUPOSE_AVX2_DISPATCH
+      e.evaluate_avx512(z.data(), scaled.data(), kernel, out.data());
+#endif
+      break;
   }
 }
 
 // Both the kernel values (to 1e-12 relative) and the outputs (to 1e-12 of sum_i |C_ij| k_i, the
 // scale of the rounding of any summation order) on the given path, for n in {1, 3, 17, 256, 257, 500,
-// 1001} (lanes of four, chunks of 256), d = 1..14 (the AVX2 exponent unrolls 12 features, loops over
-// more) and D from 1 to 80 (every width of a 36-output panel, one to three panels); the kernel buffer
-// is written for n values only.
+// 1001} (lanes of four and eight, chunks of 256), d = 1..14 (the AVX2 exponent unrolls 12 features, loops
+// over more) and D from 1 to 80 (every width of a 36-output panel, one to three panels); the kernel buffer is
+// written for n values only.
 void expect_reference_values(Path path) {
   std::mt19937_64 rng(11);
   for (const Eigen::Index n : {1, 3, 17, 256, 257, 500, 1001})
@@ -114,41 +121,68 @@ TEST(KernelExpansion, Avx2PathEqualsTheEigenExpression) {
   expect_reference_values(Path::kAvx2);
 }
 
-// The paths agree with each other as closely as each agrees with the reference.
-TEST(KernelExpansion, Avx2PathEqualsPortablePath) {
-  SKIP_WITHOUT_AVX2();
-  std::mt19937_64 rng(12);
+TEST(KernelExpansion, Avx512PathEqualsTheEigenExpression) {
+  SKIP_WITHOUT_AVX512();
+  expect_reference_values(Path::kAvx512);
+}
+
+// Path `b` against path `a` on 100 random problems (n < 700, d <= max_d, D <= max_outputs): outputs
+// within 1e-12 of sum_i |C_ij| k_i (the rounding of any summation order); kernel values bitwise equal
+// when `same_kernel`, else within 1e-12 relative.
+void expect_paths_agree(Path a, Path b, bool same_kernel, Eigen::Index max_d, Eigen::Index max_outputs,
+                        std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
   for (int rep = 0; rep < 100; ++rep) {
     const Eigen::Index n = 1 + static_cast<Eigen::Index>(rng() % 700);
-    const Eigen::Index d = 1 + static_cast<Eigen::Index>(rng() % 12);
-    const Eigen::Index outputs = 1 + static_cast<Eigen::Index>(rng() % 40);
+    const Eigen::Index d = 1 + static_cast<Eigen::Index>(rng() % static_cast<std::uint64_t>(max_d));
+    const Eigen::Index outputs =
+        1 + static_cast<Eigen::Index>(rng() % static_cast<std::uint64_t>(max_outputs));
     const Problem p = make_problem(n, d, outputs, rng);
     const PackedKernelExpansion e(p.centres, p.scale, p.offset, p.coefficients);
     Eigen::VectorXd scaled(d);
     Eigen::VectorXd ka(n);
     Eigen::VectorXd kb(n);
-    Eigen::VectorXd a(outputs);
-    Eigen::VectorXd b(outputs);
-    evaluate(e, Path::kGeneric, p.z, scaled, ka.data(), a);
-    evaluate(e, Path::kAvx2, p.z, scaled, kb.data(), b);
-    for (Eigen::Index i = 0; i < n; ++i) ASSERT_NEAR(kb(i), ka(i), 1e-12 * ka(i)) << "n " << n << " d " << d;
+    Eigen::VectorXd fa(outputs);
+    Eigen::VectorXd fb(outputs);
+    evaluate(e, a, p.z, scaled, ka.data(), fa);
+    evaluate(e, b, p.z, scaled, kb.data(), fb);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (same_kernel)
+        ASSERT_TRUE(testing::bitwise_equal(kb(i), ka(i))) << "n " << n << " d " << d << " i " << i;
+      else
+        ASSERT_NEAR(kb(i), ka(i), 1e-12 * ka(i)) << "n " << n << " d " << d;
+    }
     const Eigen::VectorXd scale = p.coefficients.cwiseAbs().transpose() * ka;
-    for (Eigen::Index j = 0; j < outputs; ++j) ASSERT_NEAR(b(j), a(j), 1e-12 * scale(j)) << "n " << n;
+    for (Eigen::Index j = 0; j < outputs; ++j) ASSERT_NEAR(fb(j), fa(j), 1e-12 * scale(j)) << "n " << n;
   }
 }
 
+// The eight-lane path computes the four-lane path's kernel values bit for bit (the same operations
+// per lane) and sums the rows in another order; D up to 80 covers further panels.
+TEST(KernelExpansion, Avx512PathHasTheAvx2KernelValues) {
+  SKIP_WITHOUT_AVX512();
+  expect_paths_agree(Path::kAvx2, Path::kAvx512, true, 14, 80, 15);
+}
+
+// The paths agree with each other as closely as each agrees with the reference.
+TEST(KernelExpansion, Avx2PathEqualsPortablePath) {
+  SKIP_WITHOUT_AVX2();
+  expect_paths_agree(Path::kGeneric, Path::kAvx2, false, 12, 40, 12);
+}
+
 // Far from every centre each kernel value is below the flush (exp(-700) clamp, kernel_exp.hpp): the
-// values and the outputs are exactly 0 on both paths, and never subnormal.
+// values and the outputs are exactly 0 on every path, and never subnormal.
 TEST(KernelExpansion, FarFromEveryCentreEverythingIsExactlyZero) {
   std::mt19937_64 rng(13);
   const Problem p = make_problem(37, 5, 6, rng);
   const PackedKernelExpansion e(p.centres, p.scale, p.offset, p.coefficients);
   const Eigen::VectorXd far = Eigen::VectorXd::Constant(5, 1e3);
-  for (const Path path : {Path::kGeneric, Path::kAvx2}) {
+  for (const Path path : {Path::kGeneric, Path::kAvx2, Path::kAvx512}) {
 #ifdef IMUPOSE_AVX2_DISPATCH
     if (path == Path::kAvx2 && !cpu_has_avx2()) continue;
+    if (path == Path::kAvx512 && !cpu_has_avx512()) continue;
 #else
-    if (path == Path::kAvx2) continue;
+    if (path != Path::kGeneric) continue;
 #endif
     Eigen::VectorXd scaled(5);
     Eigen::VectorXd k = Eigen::VectorXd::Constant(37, 1.0);
