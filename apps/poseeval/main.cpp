@@ -16,6 +16,7 @@
 #include <iostream>
 #include <string>
 
+#include "cli/batch_memory.hpp"
 #include "cli/numeric_option.hpp"
 #include "cli/tool_chain_defaults.hpp"
 #include "cli/tool_main.hpp"
@@ -210,6 +211,7 @@ int main(int argc, char** argv) {
     const double t = std::chrono::duration<double>(Clock::now() - t0).count();
     std::cerr << "[" << static_cast<int>(t) << " s] " << s << std::endl;
   };
+  cli::keep_freed_memory_for_reuse();
   return cli::run_tool("poseeval", [&] {
     imupose::io::OutputSet outputs;
     outputs.add_input("--render", c.render);

@@ -9,6 +9,7 @@
 #include <iostream>
 #include <string>
 
+#include "cli/batch_memory.hpp"
 #include "cli/numeric_option.hpp"
 #include "cli/stage_progress.hpp"
 #include "cli/tool_chain_defaults.hpp"
@@ -285,5 +286,6 @@ int main(int argc, char** argv) {
     return ic::kExitBadInput;
   }
   cli.max_frames_given = max_frames_opt->count() > 0;
+  ic::keep_freed_memory_for_reuse();
   return ic::run_tool("posetrain", [&] { return train(cli); });
 }

@@ -15,6 +15,7 @@
 
 #include <cstddef>
 
+#include "imupose/learn/detail/huge_page_buffer.hpp"
 #include "imupose/learn/detail/parallel_for.hpp"
 
 namespace imupose::detail {
@@ -48,7 +49,9 @@ class RbfKernelTable {
   /// values do not depend on the thread count). Only the upper triangle is evaluated; the lower one is
   /// its mirror (exactly equal, see rbf_kernel_row).
   RbfKernelTable(const Eigen::Ref<const Eigen::MatrixXd>& x, double gamma, unsigned threads)
-      : gamma_(gamma), k_(x.rows(), x.rows()) {
+      : gamma_(gamma),
+        storage_(static_cast<std::size_t>(x.rows() * x.rows())),
+        k_(storage_.data(), x.rows(), x.rows()) {
     const RowMajorSamples samples = x;
     const Eigen::Index l = samples.rows();
     // Rows are handed out in pairs (r, l-1-r) so that the triangle's work is balanced across tasks.
@@ -77,7 +80,8 @@ class RbfKernelTable {
 
  private:
   double gamma_;
-  RowMajorSamples k_;
+  HugePageBuffer storage_;         // on 2 MB pages where possible (huge_page_buffer.hpp)
+  Eigen::Map<RowMajorSamples> k_;  // rows() x rows() over storage_
 };
 
 }  // namespace imupose::detail
