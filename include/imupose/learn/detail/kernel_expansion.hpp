@@ -47,52 +47,6 @@
 
 namespace imupose::detail {
 
-// The first features of a kernel exponent, entered at the model's d (Duff's device): a loop over d = 8
-// features would cost as many instructions as its FMAs, once per block of centres. ADD(f, sum) adds
-// feature f to `even` or `odd` (two partial sums halve the dependency chain); the AVX2 and AVX-512
-// paths expand it with their own vectors, in the same order, so their exponents are bitwise equal.
-#define IMUPOSE_ADD_UNROLLED_FEATURES(count, ADD) \
-  switch (count) {                                \
-    case 12:                                      \
-      ADD(11, odd);                               \
-      [[fallthrough]];                            \
-    case 11:                                      \
-      ADD(10, even);                              \
-      [[fallthrough]];                            \
-    case 10:                                      \
-      ADD(9, odd);                                \
-      [[fallthrough]];                            \
-    case 9:                                       \
-      ADD(8, even);                               \
-      [[fallthrough]];                            \
-    case 8:                                       \
-      ADD(7, odd);                                \
-      [[fallthrough]];                            \
-    case 7:                                       \
-      ADD(6, even);                               \
-      [[fallthrough]];                            \
-    case 6:                                       \
-      ADD(5, odd);                                \
-      [[fallthrough]];                            \
-    case 5:                                       \
-      ADD(4, even);                               \
-      [[fallthrough]];                            \
-    case 4:                                       \
-      ADD(3, odd);                                \
-      [[fallthrough]];                            \
-    case 3:                                       \
-      ADD(2, even);                               \
-      [[fallthrough]];                            \
-    case 2:                                       \
-      ADD(1, odd);                                \
-      [[fallthrough]];                            \
-    case 1:                                       \
-      ADD(0, even);                               \
-      [[fallthrough]];                            \
-    default:                                      \
-      break;                                      \
-  }
-
 /// std::vector storage on 64-byte (cache-line) boundaries.
 template <class T>
 struct CacheLineAllocator {
@@ -359,10 +313,48 @@ class PackedKernelExpansion {
     __m256d even = _mm256_add_pd(_mm256_load_pd(offset_minus_norms_.data() + first), neg_q_norm);
     __m256d odd = _mm256_setzero_pd();
     for (Eigen::Index f = kUnrolledFeatures; f < d_; ++f) add_feature_avx2(u, q2, f, even);
-      // The first features unrolled (IMUPOSE_ADD_UNROLLED_FEATURES, at the top of the file).
-#define IMUPOSE_ADD_FEATURE(f, sum) add_feature_avx2(u, q2, f, sum)
-    IMUPOSE_ADD_UNROLLED_FEATURES(std::min(d_, kUnrolledFeatures), IMUPOSE_ADD_FEATURE)
-#undef IMUPOSE_ADD_FEATURE
+    // The first features unrolled, entered at the model's d (Duff's device): a loop over d = 8
+    // features would cost as many instructions as its FMAs, once per block of four centres.
+    switch (std::min(d_, kUnrolledFeatures)) {
+      case 12:
+        add_feature_avx2(u, q2, 11, odd);
+        [[fallthrough]];
+      case 11:
+        add_feature_avx2(u, q2, 10, even);
+        [[fallthrough]];
+      case 10:
+        add_feature_avx2(u, q2, 9, odd);
+        [[fallthrough]];
+      case 9:
+        add_feature_avx2(u, q2, 8, even);
+        [[fallthrough]];
+      case 8:
+        add_feature_avx2(u, q2, 7, odd);
+        [[fallthrough]];
+      case 7:
+        add_feature_avx2(u, q2, 6, even);
+        [[fallthrough]];
+      case 6:
+        add_feature_avx2(u, q2, 5, odd);
+        [[fallthrough]];
+      case 5:
+        add_feature_avx2(u, q2, 4, even);
+        [[fallthrough]];
+      case 4:
+        add_feature_avx2(u, q2, 3, odd);
+        [[fallthrough]];
+      case 3:
+        add_feature_avx2(u, q2, 2, even);
+        [[fallthrough]];
+      case 2:
+        add_feature_avx2(u, q2, 1, odd);
+        [[fallthrough]];
+      case 1:
+        add_feature_avx2(u, q2, 0, even);
+        [[fallthrough]];
+      default:
+        break;
+    }
     return kernel_exp_fma_lanes_bounded(_mm256_min_pd(upper, _mm256_add_pd(even, odd)));
   }
 
@@ -463,16 +455,23 @@ class PackedKernelExpansion {
     sum = _mm512_fmadd_pd(_mm512_load_pd(u + f * kBlockLanes), _mm512_set1_pd(q2[f]), sum);
   }
 
-  /// kernel_block_avx2 for the eight centres from `first` (a multiple of eight), in the same order.
+  /// kernel_block_avx2 for the eight centres from `first` (a multiple of eight): the same operations
+  /// in the same order per lane, so the same doubles.
   __attribute__((target("avx512f,avx2,fma"), always_inline)) inline __m512d kernel_block_avx512(
       const double* q2, __m512d neg_q_norm, __m512d upper, Eigen::Index first) const noexcept {
     const double* u = block(first);
     __m512d even = _mm512_add_pd(_mm512_load_pd(offset_minus_norms_.data() + first), neg_q_norm);
     __m512d odd = _mm512_setzero_pd();
     for (Eigen::Index f = kUnrolledFeatures; f < d_; ++f) add_feature_avx512(u, q2, f, even);
-#define IMUPOSE_ADD_FEATURE(f, sum) add_feature_avx512(u, q2, f, sum)
-    IMUPOSE_ADD_UNROLLED_FEATURES(std::min(d_, kUnrolledFeatures), IMUPOSE_ADD_FEATURE)
-#undef IMUPOSE_ADD_FEATURE
+    // The first features in kernel_block_avx2's order (from the highest down, odd ones into `odd`),
+    // as a loop: on the eight-lane path the AVX2 path's unrolled entry (a jump table per block) and
+    // the unrolled row pairs below made the GP mean 25 % slower.
+    Eigen::Index f = std::min(d_, kUnrolledFeatures);
+    if (f % 2 == 1) add_feature_avx512(u, q2, --f, even);
+    for (; f > 0; f -= 2) {
+      add_feature_avx512(u, q2, f - 1, odd);
+      add_feature_avx512(u, q2, f - 2, even);
+    }
     // Zero-masked min: GCC 12's unmasked _mm512_min_pd warns of its own undefined operand.
     return kernel_exp_fma_lanes_bounded_avx512(_mm512_maskz_min_pd(0xFF, upper, _mm512_add_pd(even, odd)));
   }
@@ -484,8 +483,8 @@ class PackedKernelExpansion {
   __attribute__((target("avx512f,avx2,fma"), always_inline)) static inline void add_row_pairs_avx512(
       const double* k, const double* c, __m512d* acc) noexcept {
     constexpr int kRowWidth = V * static_cast<int>(kLanes);
-#pragma GCC unroll 4
-    for (int pair = 0; pair < 4; ++pair) {
+#pragma GCC unroll 1
+    for (int pair = 0; pair < 4; ++pair) {  // not unrolled: see kernel_block_avx512
       const __m512d k0 = _mm512_set1_pd(k[2 * pair]);
       const __m512d k1 = _mm512_set1_pd(k[2 * pair + 1]);
       const __m512d split = _mm512_mask_blend_pd(0xF0, k0, k1);  // lanes 4..7 from the second row
@@ -540,7 +539,5 @@ class PackedKernelExpansion {
   std::vector<double, CacheLineAllocator<double>> coefficients_;        // the panels, one after another
   std::vector<Panel> panels_;
 };
-
-#undef IMUPOSE_ADD_UNROLLED_FEATURES
 
 }  // namespace imupose::detail
