@@ -16,7 +16,8 @@
 // the largest index holding it). Every candidate's value is computed with the same operations as the
 // scalar code (the class's sign applied by flipping the sign bit, which is exact), so both versions
 // select the same pair, ties included (tests/imupose/learn/detail/test_smo_working_set.cpp, and the
-// solver's results bit for bit in test_smo_solver.cpp).
+// solver's results bit for bit in test_smo_solver.cpp). On AVX-512F CPUs the same passes run eight
+// variables at a time, with the same results.
 //
 // The first search needs only G and the bounds, which the iteration before has just written: the pass
 // that applies its gradient step G_t += Q_it Δα_i + Q_jt Δα_j (libsvm's loop, the same operations in
@@ -27,6 +28,7 @@
 #include <Eigen/Core>
 
 #include <cstddef>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 
@@ -83,14 +85,19 @@ inline bool in_low(signed char y, SmoBound bound) {
   return y > 0 ? bound != kAtLower : bound != kAtUpper;
 }
 
+// The scalar tails below are never inlined: inside a target("avx512f") caller GCC would contract
+// their multiplies and adds into FMAs (AVX-512F includes FMA), and their values must be the scalar
+// code's. Compiled once for the baseline target, they round like it.
+
 /// G_t += (Q_it Δα_i + Q_jt Δα_j) for t in [first, size), libsvm's operations in its order.
-inline void update_gradient_tail(double* gradient, std::size_t size, const GradientStep& s,
-                                 std::size_t first) {
+__attribute__((noinline)) inline void update_gradient_tail(double* gradient, std::size_t size,
+                                                           const GradientStep& s, std::size_t first) {
   for (std::size_t t = first; t < size; ++t) gradient[t] += s.q_i[t] * s.delta_i + s.q_j[t] * s.delta_j;
 }
 
 /// Folds variables [first, size) into `best` with the scalar rules.
-inline void max_violator_tail(const SmoVariables& v, std::size_t first, MaxViolator& best) {
+__attribute__((noinline)) inline void max_violator_tail(const SmoVariables& v, std::size_t first,
+                                                        MaxViolator& best) {
   for (std::size_t t = first; t < v.size; ++t) {
     if (!in_up(v.label[t], v.bound[t])) continue;
     const double value = v.label[t] > 0 ? -v.gradient[t] : v.gradient[t];
@@ -115,8 +122,10 @@ inline void consider(std::size_t t, double grad_diff, double quad, double& obj_m
   }
 }
 
-inline void second_choice_tail(const SmoVariables& v, std::size_t first, const MaxViolator& up,
-                               const double* q_i, const double* qd, double& obj_min, SecondChoice& best) {
+__attribute__((noinline)) inline void second_choice_tail(const SmoVariables& v, std::size_t first,
+                                                         const MaxViolator& up, const double* q_i,
+                                                         const double* qd, double& obj_min,
+                                                         SecondChoice& best) {
   const auto i = static_cast<std::size_t>(up.index);
   const double two_yi = 2.0 * v.label[i];
   for (std::size_t t = first; t < v.size; ++t) {
@@ -130,6 +139,24 @@ inline void second_choice_tail(const SmoVariables& v, std::size_t first, const M
       consider(t, grad_diff, v.label[t] > 0 ? a - b : a + b, obj_min, best);
     }
   }
+}
+
+/// The best of `lanes` lanes' values (max, or min when `minimum`), ties to the largest index, written
+/// to value / index; lanes with index < 0 hold no candidate; false when none does. Comparisons only
+/// (no arithmetic), for the vector passes' final reduction.
+inline bool best_lane(const double* values, const long long* indices, int lanes, bool minimum, double& value,
+                      std::ptrdiff_t& index) {
+  int lane = -1;
+  for (int l = 0; l < lanes; ++l) {
+    if (indices[l] < 0) continue;
+    if (lane < 0 || (minimum ? values[l] < values[lane] : values[l] > values[lane]) ||
+        (values[l] == values[lane] && indices[l] > indices[lane]))
+      lane = l;
+  }
+  if (lane < 0) return false;
+  value = values[lane];
+  index = static_cast<std::ptrdiff_t>(indices[lane]);
+  return true;
 }
 
 }  // namespace smo_wss
@@ -214,17 +241,7 @@ IMUPOSE_SMO_AVX2 inline bool lane_reduce(const LaneBest& best, bool minimum, dou
   alignas(32) long long indices[4];
   _mm256_store_pd(values, best.value);
   _mm256_store_si256(reinterpret_cast<__m256i*>(indices), best.index);
-  int lane = -1;
-  for (int l = 0; l < 4; ++l) {
-    if (indices[l] < 0) continue;
-    if (lane < 0 || (minimum ? values[l] < values[lane] : values[l] > values[lane]) ||
-        (values[l] == values[lane] && indices[l] > indices[lane]))
-      lane = l;
-  }
-  if (lane < 0) return false;
-  value = values[lane];
-  index = static_cast<std::ptrdiff_t>(indices[lane]);
-  return true;
+  return best_lane(values, indices, 4, minimum, value, index);
 }
 
 /// One step of the first search over variables t..t+3 with gradient `g`: I_up is y > 0 and not at C,
@@ -337,11 +354,199 @@ __attribute__((target("avx2"))) inline SecondChoice find_second_choice_avx2(cons
   return result;
 }
 #undef IMUPOSE_SMO_AVX2
+
+// The same three passes eight variables at a time on AVX-512F CPUs (cpu_has_avx512()). AVX-512F
+// includes FMA, so GCC may contract a multiply and an add written as plain vector operations into one
+// rounding; every arithmetic operation here is therefore an explicitly rounded one (the maskz_*_round
+// forms with all lanes set, which compile to the plain instructions), and the results are the scalar
+// code's bit for bit, like the AVX2 passes'.
+namespace smo_wss {
+
+#define IMUPOSE_SMO_AVX512 __attribute__((target("avx512f,avx2"), always_inline))
+
+inline constexpr __mmask8 kAllLanes = 0xFF;
+inline constexpr int kRoundAsTheCpu = _MM_FROUND_CUR_DIRECTION;
+
+IMUPOSE_SMO_AVX512 inline __m512d add8(__m512d a, __m512d b) {
+  return _mm512_maskz_add_round_pd(kAllLanes, a, b, kRoundAsTheCpu);
+}
+IMUPOSE_SMO_AVX512 inline __m512d sub8(__m512d a, __m512d b) {
+  return _mm512_maskz_sub_round_pd(kAllLanes, a, b, kRoundAsTheCpu);
+}
+IMUPOSE_SMO_AVX512 inline __m512d mul8(__m512d a, __m512d b) {
+  return _mm512_maskz_mul_round_pd(kAllLanes, a, b, kRoundAsTheCpu);
+}
+IMUPOSE_SMO_AVX512 inline __m512d div8(__m512d a, __m512d b) {
+  return _mm512_maskz_div_round_pd(kAllLanes, a, b, kRoundAsTheCpu);
+}
+/// a with the sign bit flipped in the lanes of `flip` (exact).
+IMUPOSE_SMO_AVX512 inline __m512d flip_sign8(__m512d a, __mmask8 flip) {
+  const __m512i bits = _mm512_castpd_si512(a);
+  return _mm512_castsi512_pd(_mm512_mask_xor_epi64(bits, flip, bits, _mm512_set1_epi64(INT64_MIN)));
+}
+
+/// Lane masks of eight variables from t: y > 0, at the upper bound, at the lower bound.
+struct LaneClasses8 {
+  __mmask8 positive;
+  __mmask8 upper;
+  __mmask8 lower;
+};
+
+IMUPOSE_SMO_AVX512 inline LaneClasses8 lane_classes8(const SmoVariables& v, std::size_t t) {
+  long long labels = 0;
+  long long bounds = 0;
+  std::memcpy(&labels, v.label + t, 8);
+  std::memcpy(&bounds, v.bound + t, 8);
+  // Zero-masked widenings: GCC 12's unmasked ones warn of their own undefined operand.
+  const __m512i y = _mm512_maskz_cvtepi8_epi64(kAllLanes, _mm_cvtsi64_si128(labels));
+  const __m512i b = _mm512_maskz_cvtepu8_epi64(kAllLanes, _mm_cvtsi64_si128(bounds));
+  return {_mm512_cmpgt_epi64_mask(y, _mm512_setzero_si512()),
+          _mm512_cmpeq_epi64_mask(b, _mm512_set1_epi64(kAtUpper)),
+          _mm512_cmpeq_epi64_mask(b, _mm512_set1_epi64(kAtLower))};
+}
+
+/// LaneBest on eight lanes.
+struct LaneBest8 {
+  __m512d value;
+  __m512i index;
+};
+
+IMUPOSE_SMO_AVX512 inline LaneBest8 lane_best_start8(double value) {
+  return {_mm512_set1_pd(value), _mm512_set1_epi64(-1)};
+}
+
+IMUPOSE_SMO_AVX512 inline void lane_take8(LaneBest8& best, __m512d value, __m512i index, __mmask8 take) {
+  best.value = _mm512_mask_mov_pd(best.value, take, value);
+  best.index = _mm512_mask_mov_epi64(best.index, take, index);
+}
+
+/// lane_reduce on eight lanes.
+IMUPOSE_SMO_AVX512 inline bool lane_reduce8(const LaneBest8& best, bool minimum, double& value,
+                                            std::ptrdiff_t& index) {
+  alignas(64) double values[8];
+  alignas(64) long long indices[8];
+  _mm512_store_pd(values, best.value);
+  _mm512_store_si512(indices, best.index);
+  return best_lane(values, indices, 8, minimum, value, index);
+}
+
+/// max_violator_lanes on eight variables from t.
+IMUPOSE_SMO_AVX512 inline void max_violator_lanes8(const SmoVariables& v, std::size_t t, __m512d g,
+                                                   __m512i index, LaneBest8& best) {
+  const LaneClasses8 c = lane_classes8(v, t);
+  const auto out = static_cast<__mmask8>((c.positive & c.upper) | (~c.positive & c.lower));
+  const __m512d value = flip_sign8(g, c.positive);
+  lane_take8(best, value, index,
+             static_cast<__mmask8>(~out & _mm512_cmp_pd_mask(value, best.value, _CMP_GE_OQ)));
+}
+
+IMUPOSE_SMO_AVX512 inline MaxViolator max_violator_result8(const SmoVariables& v, std::size_t n8,
+                                                           const LaneBest8& best) {
+  MaxViolator result;
+  lane_reduce8(best, false, result.gmax, result.index);
+  max_violator_tail(v, n8, result);
+  return result;
+}
+
+IMUPOSE_SMO_AVX512 inline __m512i first_lane_indices8() {
+  return _mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0);
+}
+
+}  // namespace smo_wss
+
+/// i of the pair, eight variables at a time (same result as find_max_violator_generic).
+__attribute__((target("avx512f,avx2"))) inline MaxViolator find_max_violator_avx512(const SmoVariables& v) {
+  const std::size_t n8 = v.size / 8 * 8;
+  smo_wss::LaneBest8 best = smo_wss::lane_best_start8(-smo_wss::kInf);
+  __m512i index = smo_wss::first_lane_indices8();
+  const __m512i eight = _mm512_set1_epi64(8);
+  for (std::size_t t = 0; t < n8; t += 8, index = _mm512_add_epi64(index, eight))
+    smo_wss::max_violator_lanes8(v, t, _mm512_loadu_pd(v.gradient + t), index, best);
+  return smo_wss::max_violator_result8(v, n8, best);
+}
+
+/// update_gradient_find_max_violator_avx2 eight variables at a time (the same results).
+__attribute__((target("avx512f,avx2"))) inline MaxViolator update_gradient_find_max_violator_avx512(
+    double* gradient, const SmoVariables& v, const GradientStep& step) {
+  using namespace smo_wss;  // NOLINT(google-build-using-namespace): the eight-lane helpers
+  const std::size_t n8 = v.size / 8 * 8;
+  const __m512d delta_i = _mm512_set1_pd(step.delta_i);
+  const __m512d delta_j = _mm512_set1_pd(step.delta_j);
+  LaneBest8 best = lane_best_start8(-kInf);
+  __m512i index = first_lane_indices8();
+  const __m512i eight = _mm512_set1_epi64(8);
+  for (std::size_t t = 0; t < n8; t += 8, index = _mm512_add_epi64(index, eight)) {
+    const __m512d change =
+        add8(mul8(_mm512_loadu_pd(step.q_i + t), delta_i), mul8(_mm512_loadu_pd(step.q_j + t), delta_j));
+    const __m512d g = add8(_mm512_loadu_pd(gradient + t), change);
+    _mm512_storeu_pd(gradient + t, g);
+    max_violator_lanes8(v, t, g, index, best);
+  }
+  update_gradient_tail(gradient, v.size, step, n8);
+  return max_violator_result8(v, n8, best);
+}
+
+/// find_second_choice_avx2 eight variables at a time (the same result: a lane skips the division only
+/// for candidates that lose against its own best, whatever the lanes).
+__attribute__((target("avx512f,avx2"))) inline SecondChoice find_second_choice_avx512(const SmoVariables& v,
+                                                                                      const MaxViolator& up,
+                                                                                      const double* q_i,
+                                                                                      const double* qd) {
+  using namespace smo_wss;  // NOLINT(google-build-using-namespace): the eight-lane helpers
+  const std::size_t n8 = v.size / 8 * 8;
+  const auto i = static_cast<std::size_t>(up.index);
+  const __m512d zero = _mm512_setzero_pd();
+  const __m512d inf = _mm512_set1_pd(kInf);
+  const __m512d gmax = _mm512_set1_pd(up.gmax);
+  const __m512d qd_i = _mm512_set1_pd(qd[i]);
+  const __m512d two_yi = _mm512_set1_pd(2.0 * v.label[i]);
+  const __m512d tau = _mm512_set1_pd(kSmoTau);
+  const __m512d margin = _mm512_set1_pd(kSkipMargin);
+  __m512d gmax2 = _mm512_set1_pd(-kInf);
+  LaneBest8 best = lane_best_start8(kInf);
+  __m512i index = first_lane_indices8();
+  const __m512i eight = _mm512_set1_epi64(8);
+  for (std::size_t t = 0; t < n8; t += 8, index = _mm512_add_epi64(index, eight)) {
+    const LaneClasses8 c = lane_classes8(v, t);
+    // I_low: y > 0 and not at 0, or y < 0 and not at C; the value y G (sign flipped where y < 0).
+    const auto in = static_cast<__mmask8>(~((c.positive & c.lower) | (~c.positive & c.upper)));
+    const auto flip = static_cast<__mmask8>(~c.positive);
+    const __m512d yg = flip_sign8(_mm512_loadu_pd(v.gradient + t), flip);
+    gmax2 = _mm512_mask_max_pd(gmax2, in, gmax2, yg);
+    const __m512d grad_diff = add8(gmax, yg);
+    const auto candidate = static_cast<__mmask8>(in & _mm512_cmp_pd_mask(grad_diff, zero, _CMP_GT_OQ));
+    if (candidate == 0) continue;
+    const __m512d a = add8(qd_i, _mm512_loadu_pd(qd + t));
+    const __m512d b = mul8(two_yi, _mm512_loadu_pd(q_i + t));
+    const __m512d quad = sub8(a, flip_sign8(b, flip));
+    const __m512d gd2 = mul8(grad_diff, grad_diff);
+    const __mmask8 positive_quad = _mm512_cmp_pd_mask(quad, zero, _CMP_GT_OQ);
+    const __m512d bound = mul8(mul8(flip_sign8(best.value, kAllLanes), quad), margin);
+    const auto loses = static_cast<__mmask8>(positive_quad & _mm512_cmp_pd_mask(bound, inf, _CMP_LT_OQ) &
+                                             _mm512_cmp_pd_mask(gd2, bound, _CMP_LT_OQ));
+    const auto need = static_cast<__mmask8>(candidate & ~loses);
+    if (need == 0) continue;
+    const __m512d obj = div8(flip_sign8(gd2, kAllLanes), _mm512_mask_mov_pd(tau, positive_quad, quad));
+    lane_take8(best, obj, index,
+               static_cast<__mmask8>(need & _mm512_cmp_pd_mask(obj, best.value, _CMP_LE_OQ)));
+  }
+  alignas(64) double maxima[8];
+  _mm512_store_pd(maxima, gmax2);
+  SecondChoice result;
+  for (const double m : maxima)
+    if (m >= result.gmax2) result.gmax2 = m;
+  double obj_min = kInf;
+  lane_reduce8(best, true, obj_min, result.index);
+  second_choice_tail(v, n8, up, q_i, qd, obj_min, result);
+  return result;
+}
+#undef IMUPOSE_SMO_AVX512
 #endif
 
 /// i of the pair on the CPU's best path.
 inline MaxViolator find_max_violator(const SmoVariables& v) {
 #ifdef IMUPOSE_AVX2_DISPATCH
+  if (cpu_has_avx512()) return find_max_violator_avx512(v);
   if (cpu_has_avx2()) return find_max_violator_avx2(v);
 #endif
   return find_max_violator_generic(v);
@@ -352,6 +557,7 @@ inline MaxViolator find_max_violator(const SmoVariables& v) {
 inline MaxViolator update_gradient_find_max_violator(double* gradient, const SmoVariables& v,
                                                      const GradientStep& step) {
 #ifdef IMUPOSE_AVX2_DISPATCH
+  if (cpu_has_avx512()) return update_gradient_find_max_violator_avx512(gradient, v, step);
   if (cpu_has_avx2()) return update_gradient_find_max_violator_avx2(gradient, v, step);
 #endif
   return update_gradient_find_max_violator_generic(gradient, v, step);
@@ -361,6 +567,7 @@ inline MaxViolator update_gradient_find_max_violator(double* gradient, const Smo
 inline SecondChoice find_second_choice(const SmoVariables& v, const MaxViolator& up, const double* q_i,
                                        const double* qd) {
 #ifdef IMUPOSE_AVX2_DISPATCH
+  if (cpu_has_avx512()) return find_second_choice_avx512(v, up, q_i, qd);
   if (cpu_has_avx2()) return find_second_choice_avx2(v, up, q_i, qd);
 #endif
   return find_second_choice_generic(v, up, q_i, qd);

@@ -1,9 +1,9 @@
 // detail::find_max_violator / find_second_choice: the scalar search picks libsvm's pair (checked
 // against a plain reference that evaluates every candidate's −b²/a, so the division skip never changes
-// the choice), and the dispatched AVX2 search picks the same pair with the same values, ties included,
-// on states full of ties (gradients and kernel values drawn from a few values), every bound mix and
-// every length mod 4. The fused gradient step (G += Q_i Δα_i + Q_j Δα_j, then the next first search)
-// gives the gradient and the index of the two separate passes, on both paths.
+// the choice), and the dispatched AVX2 and AVX-512 searches pick the same pair with the same values,
+// ties included, on states full of ties (gradients and kernel values drawn from a few values), every
+// bound mix and every length mod 8. The fused gradient step (G += Q_i Δα_i + Q_j Δα_j, then the next
+// first search) gives the gradient and the index of the two separate passes, on every path.
 #include "imupose/learn/detail/smo_working_set.hpp"
 
 #include <gtest/gtest.h>
@@ -109,26 +109,56 @@ TEST(SmoWorkingSet, ScalarSecondChoiceIsTheReferenceSelection) {
   EXPECT_GT(compared, 3000);
 }
 
-TEST(SmoWorkingSet, Avx2SelectsTheSamePairAsTheScalarSearch) {
-  SKIP_WITHOUT_AVX2();
+/// The vector paths (four or eight lanes).
+enum class Lanes { kScalar, kAvx2, kAvx512 };
+
+#ifdef IMUPOSE_AVX2_DISPATCH
+MaxViolator max_violator_on(Lanes lanes, const SmoVariables& v) {
+  return lanes == Lanes::kAvx512 ? find_max_violator_avx512(v)
+         : lanes == Lanes::kAvx2 ? find_max_violator_avx2(v)
+                                 : find_max_violator_generic(v);
+}
+
+SecondChoice second_choice_on(Lanes lanes, const SmoVariables& v, const MaxViolator& up, const double* q,
+                              const double* qd) {
+  return lanes == Lanes::kAvx512 ? find_second_choice_avx512(v, up, q, qd)
+         : lanes == Lanes::kAvx2 ? find_second_choice_avx2(v, up, q, qd)
+                                 : find_second_choice_generic(v, up, q, qd);
+}
+#endif
+
+// Lengths 0..130 cover every length mod 4 and mod 8 and the scalar tails.
+void expect_same_pair_as_the_scalar_search(Lanes lanes) {
 #ifdef IMUPOSE_AVX2_DISPATCH
   std::mt19937_64 rng(5);
   int pairs = 0;
   for (int trial = 0; trial < 20000; ++trial) {
     const State s = random_state(static_cast<std::size_t>(trial % 131), trial % 3 != 0, rng);
     const MaxViolator scalar_up = find_max_violator_generic(s.view());
-    const MaxViolator avx2_up = find_max_violator_avx2(s.view());
-    ASSERT_EQ(avx2_up.index, scalar_up.index) << "trial " << trial;
-    ASSERT_TRUE(bitwise_equal(avx2_up.gmax, scalar_up.gmax)) << "trial " << trial;
+    const MaxViolator vector_up = max_violator_on(lanes, s.view());
+    ASSERT_EQ(vector_up.index, scalar_up.index) << "trial " << trial;
+    ASSERT_TRUE(bitwise_equal(vector_up.gmax, scalar_up.gmax)) << "trial " << trial;
     if (scalar_up.index < 0) continue;
     const SecondChoice scalar = find_second_choice_generic(s.view(), scalar_up, s.q.data(), s.qd.data());
-    const SecondChoice avx2 = find_second_choice_avx2(s.view(), avx2_up, s.q.data(), s.qd.data());
-    ASSERT_EQ(avx2.index, scalar.index) << "trial " << trial;
-    ASSERT_EQ(avx2.gmax2, scalar.gmax2) << "trial " << trial;  // as values: ±0 may differ, sums do not
+    const SecondChoice vector = second_choice_on(lanes, s.view(), vector_up, s.q.data(), s.qd.data());
+    ASSERT_EQ(vector.index, scalar.index) << "trial " << trial;
+    ASSERT_EQ(vector.gmax2, scalar.gmax2) << "trial " << trial;  // as values: ±0 may differ, sums do not
     if (scalar.index >= 0) ++pairs;
   }
   EXPECT_GT(pairs, 10000);
+#else
+  ASSERT_EQ(lanes, Lanes::kScalar);
 #endif
+}
+
+TEST(SmoWorkingSet, Avx2SelectsTheSamePairAsTheScalarSearch) {
+  SKIP_WITHOUT_AVX2();
+  expect_same_pair_as_the_scalar_search(Lanes::kAvx2);
+}
+
+TEST(SmoWorkingSet, Avx512SelectsTheSamePairAsTheScalarSearch) {
+  SKIP_WITHOUT_AVX512();
+  expect_same_pair_as_the_scalar_search(Lanes::kAvx512);
 }
 
 /// G_t + (Q_it Δα_i + Q_jt Δα_j) written out, entry by entry.
@@ -138,12 +168,12 @@ std::vector<double> reference_step(const State& s, const std::vector<double>& q_
   return g;
 }
 
-void expect_fused_step_matches(bool use_avx2) {
+void expect_fused_step_matches(Lanes lanes) {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-2.0, 2.0);
   int found = 0;
   for (int trial = 0; trial < 5000; ++trial) {
-    State s = random_state(static_cast<std::size_t>(trial % 67), trial % 4 == 0, rng);
+    State s = random_state(static_cast<std::size_t>(trial % 67), trial % 4 == 0, rng);  // every length mod 8
     std::vector<double> q_j;
     for (std::size_t t = 0; t < s.gradient.size(); ++t) q_j.push_back(u(rng));
     // Steps of the kind SMO takes (opposite signs for a same-class pair) and awkward ones.
@@ -156,10 +186,12 @@ void expect_fused_step_matches(bool use_avx2) {
     const GradientStep step{s.q.data(), q_j.data(), di, dj};
 #ifdef IMUPOSE_AVX2_DISPATCH
     const MaxViolator got =
-        use_avx2 ? update_gradient_find_max_violator_avx2(s.gradient.data(), s.view(), step)
-                 : update_gradient_find_max_violator_generic(s.gradient.data(), s.view(), step);
+        lanes == Lanes::kAvx512 ? update_gradient_find_max_violator_avx512(s.gradient.data(), s.view(), step)
+        : lanes == Lanes::kAvx2
+            ? update_gradient_find_max_violator_avx2(s.gradient.data(), s.view(), step)
+            : update_gradient_find_max_violator_generic(s.gradient.data(), s.view(), step);
 #else
-    ASSERT_FALSE(use_avx2);
+    ASSERT_EQ(lanes, Lanes::kScalar);
     const MaxViolator got = update_gradient_find_max_violator_generic(s.gradient.data(), s.view(), step);
 #endif
     for (std::size_t t = 0; t < want_g.size(); ++t)
@@ -172,12 +204,17 @@ void expect_fused_step_matches(bool use_avx2) {
 }
 
 TEST(SmoWorkingSet, ScalarFusedStepIsTheUpdateThenTheSearch) {
-  expect_fused_step_matches(false);
+  expect_fused_step_matches(Lanes::kScalar);
 }
 
 TEST(SmoWorkingSet, Avx2FusedStepIsTheUpdateThenTheSearch) {
   SKIP_WITHOUT_AVX2();
-  expect_fused_step_matches(true);
+  expect_fused_step_matches(Lanes::kAvx2);
+}
+
+TEST(SmoWorkingSet, Avx512FusedStepIsTheUpdateThenTheSearch) {
+  SKIP_WITHOUT_AVX512();
+  expect_fused_step_matches(Lanes::kAvx512);
 }
 
 }  // namespace
