@@ -7,7 +7,7 @@ set(imupose_header_tests
   learn/test_se_kernel learn/test_smo_solver learn/test_svm_cross_validation learn/test_svm_model
   learn/test_svm_training
   learn/detail/test_blocked_cholesky learn/detail/test_cpu_dispatch learn/detail/test_kernel_exp
-  learn/detail/test_kernel_expansion learn/detail/test_kernel_row_gather learn/detail/test_lower_solve learn/detail/test_rbf_kernel_table
+  learn/detail/test_kernel_expansion learn/detail/test_kernel_row_cache learn/detail/test_kernel_row_gather learn/detail/test_lower_solve learn/detail/test_rbf_kernel_table
   learn/detail/test_huge_page_buffer learn/detail/test_smo_working_set learn/detail/test_squared_distances
   model/test_binary_io model/test_model_file model/test_model_file_body model/test_model_file_sections
   model/test_model_file_uncertainty

@@ -47,14 +47,16 @@
 
 namespace imupose {
 struct SmoOptions {
-  double c = 1.0;                         ///< box constraint C (> 0)
-  double gamma = 1.0;                     ///< RBF kernel width gamma (> 0), k = exp(-gamma |a-b|^2)
-  double epsilon = 1e-3;                  ///< stopping tolerance on m(alpha) - M(alpha) (libsvm -e)
-  double positive_weight = 1.0;           ///< C multiplier for y = +1 (libsvm -w1)
-  double negative_weight = 1.0;           ///< C multiplier for y = -1 (libsvm -w-1)
-  std::size_t cache_bytes = 100U << 20U;  ///< kernel-row cache budget (raised to two full rows)
-  bool shrinking = true;                  ///< libsvm -h
-  std::int64_t max_iterations = 0;        ///< 0: libsvm's default max(10^7, 100 l)
+  double c = 1.0;                ///< box constraint C (> 0)
+  double gamma = 1.0;            ///< RBF kernel width gamma (> 0), k = exp(-gamma |a-b|^2)
+  double epsilon = 1e-3;         ///< stopping tolerance on m(alpha) - M(alpha) (libsvm -e)
+  double positive_weight = 1.0;  ///< C multiplier for y = +1 (libsvm -w1)
+  double negative_weight = 1.0;  ///< C multiplier for y = -1 (libsvm -w-1)
+  /// Kernel-row cache budget (raised to two full rows); with a kernel table at most
+  /// kTableBackedCacheBytes.
+  std::size_t cache_bytes = 100U << 20U;
+  bool shrinking = true;            ///< libsvm -h
+  std::int64_t max_iterations = 0;  ///< 0: libsvm's default max(10^7, 100 l)
   /// Optional precomputed kernel matrix of a superset of the samples (shared by many runs, e.g. a
   /// cross-validation) and the table row of each sample (x.rows() entries); its gamma must be `gamma`.
   /// Both null: the solver computes kernel rows from x. The result is bit-identical either way (see
@@ -62,6 +64,13 @@ struct SmoOptions {
   const detail::RbfKernelTable* kernel_table = nullptr;
   const std::vector<Eigen::Index>* kernel_rows = nullptr;
 };
+
+/// The row cache of a solver that reads a kernel table holds at most this much. A miss there is a
+/// gather from the table, not d distances and an exponential per entry, so a large cache saves little,
+/// and it costs: every index swap of the shrinking walks all cached rows, and the cache competes with
+/// the table for the last-level cache. Measured on posetrain's cross-validation (2400-frame problems,
+/// rows of 19 KB): 10-20 MB per solver ran about 10 % faster than 100 MB (docs/training.md).
+inline constexpr std::size_t kTableBackedCacheBytes = std::size_t{16} << 20U;
 
 struct SmoResult {
   Eigen::VectorXd alpha;   ///< dual variables in the input order, 0 <= alpha_i <= C_i
@@ -99,7 +108,8 @@ class SmoSolver {
         active_set_(l_),
         qd_(l_, 1.0),
         tmp_(static_cast<Eigen::Index>(l_) + 1),
-        cache_(l_, opt.cache_bytes) {
+        cache_(l_, opt.kernel_table != nullptr ? std::min(opt.cache_bytes, kTableBackedCacheBytes)
+                                               : opt.cache_bytes) {
     for (std::size_t i = 0; i < l_; ++i) {
       y_[i] = static_cast<signed char>(y(static_cast<Eigen::Index>(i)) > 0 ? 1 : -1);
       active_set_[i] = i;
@@ -200,8 +210,9 @@ class SmoSolver {
     return row;
   }
 
-  void swap_index(std::size_t i, std::size_t j) {
-    cache_.swap_index(i, j);
+  /// Exchanges variables i and j (libsvm's swap_index) except in the row cache, which the caller
+  /// updates (KernelRowCache::swap_indices for all of a shrinking's swaps at once).
+  void swap_variables(std::size_t i, std::size_t j) {
     std::swap(y_[i], y_[j]);
     std::swap(g_[i], g_[j]);
     std::swap(status_[i], status_[j]);
@@ -365,12 +376,16 @@ class SmoSolver {
       --active_size_;
       while (active_size_ > i) {
         if (!be_shrunk(active_size_, gmax1, gmax2)) {
-          swap_index(i, active_size_);
+          swap_variables(i, active_size_);
+          shrink_swaps_.emplace_back(i, active_size_);
           break;
         }
         --active_size_;
       }
     }
+    // Nothing reads the cache in the loop above: its rows follow all the swaps in one pass.
+    cache_.swap_indices(shrink_swaps_);
+    shrink_swaps_.clear();
   }
 
   /// libsvm calculate_rho: mean of y_i G_i over free variables, else midpoint of the feasible range.
@@ -440,6 +455,7 @@ class SmoSolver {
   double c_neg_ = 0;
   std::size_t active_size_ = 0;
   bool unshrink_ = false;
+  std::vector<std::pair<std::size_t, std::size_t>> shrink_swaps_;  // do_shrinking's, for the cache
 };
 
 }  // namespace detail

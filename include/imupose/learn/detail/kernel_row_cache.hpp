@@ -73,6 +73,71 @@ class KernelRowCache {
     }
   }
 
+  /// swap_index(i, j) for every pair of `swaps`, in order, with the same outcome (rows, entries, LRU
+  /// order, budget) but one pass over the cached rows instead of one per pair. The shrinking swaps
+  /// hundreds of indices at once, and each swap_index touches two entries of every cached row: one
+  /// random cache miss after another, 9 % of a cross-validation's time. Here each row is visited once
+  /// and takes all its swaps while it is in the cache. How a row fares depends only on its length:
+  /// a swap exchanges its entries i < j when it covers j, drops it when it covers i but not j, and
+  /// leaves it alone otherwise.
+  void swap_indices(const std::vector<std::pair<std::size_t, std::size_t>>& swaps) {
+    if (swaps.empty()) return;
+    // The step at which each cached row (by its index before the swaps) is dropped, if any.
+    constexpr std::size_t kNever = static_cast<std::size_t>(-1);
+    std::vector<std::pair<std::size_t, std::size_t>> drops;  // (step, row)
+    for (std::size_t h = next_[n_]; h != n_; h = next_[h]) {
+      std::vector<double>& row = rows_[h];
+      const std::size_t len = row.size();
+      std::size_t dropped_at = kNever;
+      for (std::size_t step = 0; step < swaps.size(); ++step) {
+        const auto [lo, hi] = std::minmax(swaps[step].first, swaps[step].second);
+        if (lo == hi || len <= lo) continue;
+        if (len <= hi) {
+          dropped_at = step;
+          break;
+        }
+        std::swap(row[lo], row[hi]);
+      }
+      if (dropped_at != kNever) drops.emplace_back(dropped_at, h);
+    }
+    std::sort(drops.begin(), drops.end());
+    // The moves of the rows themselves and the LRU relinks, step by step, with each drop at its step.
+    // at_[x]: the row (by its index before the swaps) now at index x; where_[h]: the inverse.
+    at_.resize(n_);
+    where_.resize(n_);
+    for (std::size_t x = 0; x < n_; ++x) at_[x] = where_[x] = x;
+    auto drop = drops.begin();
+    for (std::size_t step = 0; step < swaps.size(); ++step) {
+      const auto [i, j] = swaps[step];
+      if (i != j) {
+        if (!rows_[i].empty()) unlink(i);
+        if (!rows_[j].empty()) unlink(j);
+        std::swap(rows_[i], rows_[j]);
+        std::swap(at_[i], at_[j]);
+        where_[at_[i]] = i;
+        where_[at_[j]] = j;
+        if (!rows_[i].empty()) link_newest(i);
+        if (!rows_[j].empty()) link_newest(j);
+      }
+      for (; drop != drops.end() && drop->first == step; ++drop) {
+        const std::size_t x = where_[drop->second];
+        unlink(x);
+        free_ += rows_[x].size();
+        std::vector<double>().swap(rows_[x]);
+      }
+    }
+  }
+
+  /// The cached rows from the least to the most recently used, and the free budget (for the tests).
+  [[nodiscard]] std::vector<std::size_t> rows_by_age() const {
+    std::vector<std::size_t> out;
+    for (std::size_t h = next_[n_]; h != n_; h = next_[h]) out.push_back(h);
+    return out;
+  }
+  [[nodiscard]] std::size_t free_entries() const noexcept { return free_; }
+  /// Row `index` as cached (empty when not cached).
+  [[nodiscard]] const std::vector<double>& cached_row(std::size_t index) const { return rows_[index]; }
+
   [[nodiscard]] std::size_t capacity_entries() const noexcept { return capacity_; }
 
  private:
@@ -90,6 +155,8 @@ class KernelRowCache {
   std::vector<std::vector<double>> rows_;
   std::vector<std::size_t> prev_;
   std::vector<std::size_t> next_;
+  std::vector<std::size_t> at_;     // swap_indices' scratch
+  std::vector<std::size_t> where_;  // swap_indices' scratch
   std::size_t n_;
   std::size_t capacity_ = 0;
   std::size_t free_ = 0;
