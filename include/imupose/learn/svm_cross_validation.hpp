@@ -170,11 +170,12 @@ inline bool kernel_table_fits(Eigen::Index rows, const SvmTrainOptions& opt) {
          RbfKernelTable::bytes_for(static_cast<std::size_t>(rows)) <= opt.cv_kernel_table_bytes;
 }
 
+/// `table_memory`: where each gamma's kernel table is written (see RbfKernelTable), if large enough.
 inline CvOutcome run_cross_validation(const Eigen::MatrixXd& z, const Eigen::VectorXi& label,
                                       const std::vector<std::string>& class_names,
                                       const Eigen::VectorXi& fold_of, int folds,
                                       const std::vector<std::pair<double, double>>& pairs,
-                                      const SvmTrainOptions& opt) {
+                                      const SvmTrainOptions& opt, HugePageBuffer* table_memory = nullptr) {
   const Eigen::Index l = z.rows();
   const Eigen::Index n = static_cast<Eigen::Index>(class_names.size());
   const std::size_t tasks = pairs.size() * static_cast<std::size_t>(folds);
@@ -252,7 +253,7 @@ inline CvOutcome run_cross_validation(const Eigen::MatrixXd& z, const Eigen::Vec
              pairs[b / static_cast<std::size_t>(folds)].first;
     });
     std::unique_ptr<const RbfKernelTable> table;
-    if (use_table) table = std::make_unique<const RbfKernelTable>(z, gamma, threads);
+    if (use_table) table = std::make_unique<const RbfKernelTable>(z, gamma, threads, table_memory);
     run_batch(batch, table.get());
   }
   for (std::size_t g = 0; g < pairs.size(); ++g) {
@@ -335,6 +336,16 @@ inline SvmTrainResult train_svm(const Eigen::Ref<const Eigen::MatrixXd>& x,
   rep.chosen_gamma = pairs[0].second;
   Eigen::MatrixXd best_decision;
   Eigen::VectorXi cv_label;
+  // One block of memory for every kernel table of this training (the cross-validation's, one per
+  // gamma, then the final model's), sized for the largest that fits the budget: its pages are faulted
+  // in and zeroed once, not once per table. Untouched pages cost nothing, so the peak is the largest
+  // table's, as with a table of its own each.
+  detail::HugePageBuffer table_memory;
+  const auto reserve_table_memory = [&](Eigen::Index rows) {
+    if (detail::kernel_table_fits(rows, opt) && detail::RbfKernelTable::entries(rows) > table_memory.size())
+      table_memory = detail::HugePageBuffer(detail::RbfKernelTable::entries(rows));
+  };
+  reserve_table_memory(l);
   if (need_cv) {
     if (opt.folds < 2)
       throw InvalidArgument("train_svm: cross-validation needs folds >= 2, got " + std::to_string(opt.folds));
@@ -349,6 +360,7 @@ inline SvmTrainResult train_svm(const Eigen::Ref<const Eigen::MatrixXd>& x,
         rows.push_back(static_cast<Eigen::Index>(i * static_cast<std::size_t>(l) / cap));
     }
     const Eigen::Index m = static_cast<Eigen::Index>(rows.size());
+    reserve_table_memory(m);  // when the final model's table is over the budget but the CV's is not
     Eigen::MatrixXd zc(m, z.cols());
     cv_label.resize(m);
     std::vector<std::string> cv_groups;
@@ -369,8 +381,8 @@ inline SvmTrainResult train_svm(const Eigen::Ref<const Eigen::MatrixXd>& x,
                              " folds used");
     rep.cv_frames = m;
     const auto cv_start = SteadyClock::now();
-    detail::CvOutcome cv =
-        detail::run_cross_validation(zc, cv_label, class_names, fold_of, rep.folds, pairs, opt);
+    detail::CvOutcome cv = detail::run_cross_validation(zc, cv_label, class_names, fold_of, rep.folds, pairs,
+                                                        opt, &table_memory);
     rep.cv_seconds = std::chrono::duration<double>(SteadyClock::now() - cv_start).count();
     std::size_t best = 0;
     for (std::size_t g = 1; g < cv.grid.size(); ++g) {
@@ -405,7 +417,8 @@ inline SvmTrainResult train_svm(const Eigen::Ref<const Eigen::MatrixXd>& x,
   std::unique_ptr<const detail::RbfKernelTable> table;
   std::vector<Eigen::Index> table_rows;
   if (detail::kernel_table_fits(l, opt)) {
-    table = std::make_unique<const detail::RbfKernelTable>(z, o.gamma, detail::resolve_threads(opt.threads));
+    table = std::make_unique<const detail::RbfKernelTable>(z, o.gamma, detail::resolve_threads(opt.threads),
+                                                           &table_memory);
     table_rows.resize(static_cast<std::size_t>(l));
     std::iota(table_rows.begin(), table_rows.end(), Eigen::Index{0});
     o.kernel_table = table.get();

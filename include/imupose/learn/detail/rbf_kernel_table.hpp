@@ -47,11 +47,15 @@ class RbfKernelTable {
 
   /// `x`: one sample per row. Rows are computed on `threads` threads (each row by one thread, so the
   /// values do not depend on the thread count). Only the upper triangle is evaluated; the lower one is
-  /// its mirror (exactly equal, see rbf_kernel_row).
-  RbfKernelTable(const Eigen::Ref<const Eigen::MatrixXd>& x, double gamma, unsigned threads)
+  /// its mirror (exactly equal, see rbf_kernel_row). `reuse`, if not null and of at least rows²
+  /// doubles, is the memory the table is written into (it must outlive the table): the tables of a
+  /// training, one after another, then share pages that the OS has zeroed and mapped once (each fresh
+  /// 72 MB table cost about 0.1 s of system time). Otherwise the table has its own.
+  RbfKernelTable(const Eigen::Ref<const Eigen::MatrixXd>& x, double gamma, unsigned threads,
+                 HugePageBuffer* reuse = nullptr)
       : gamma_(gamma),
-        storage_(static_cast<std::size_t>(x.rows() * x.rows())),
-        k_(storage_.data(), x.rows(), x.rows()) {
+        storage_(holds(reuse, x.rows()) ? 0 : entries(x.rows())),
+        k_(holds(reuse, x.rows()) ? reuse->data() : storage_.data(), x.rows(), x.rows()) {
     const RowMajorSamples samples = x;
     const Eigen::Index l = samples.rows();
     // Rows are handed out in pairs (r, l-1-r) so that the triangle's work is balanced across tasks.
@@ -73,6 +77,15 @@ class RbfKernelTable {
     });
   }
 
+  /// rows² doubles.
+  [[nodiscard]] static std::size_t entries(Eigen::Index rows) noexcept {
+    return static_cast<std::size_t>(rows) * static_cast<std::size_t>(rows);
+  }
+  /// True when `buffer` is there and holds a table of `rows` samples.
+  [[nodiscard]] static bool holds(const HugePageBuffer* buffer, Eigen::Index rows) noexcept {
+    return buffer != nullptr && buffer->data() != nullptr && buffer->size() >= entries(rows);
+  }
+
   [[nodiscard]] double gamma() const noexcept { return gamma_; }
   [[nodiscard]] Eigen::Index rows() const noexcept { return k_.rows(); }
   /// Row i: K(x_i, x_k) for k = 0..rows()-1, contiguous.
@@ -80,8 +93,8 @@ class RbfKernelTable {
 
  private:
   double gamma_;
-  HugePageBuffer storage_;         // on 2 MB pages where possible (huge_page_buffer.hpp)
-  Eigen::Map<RowMajorSamples> k_;  // rows() x rows() over storage_
+  HugePageBuffer storage_;         // own memory (empty when written into `reuse`), on huge pages
+  Eigen::Map<RowMajorSamples> k_;  // rows() x rows()
 };
 
 }  // namespace imupose::detail
