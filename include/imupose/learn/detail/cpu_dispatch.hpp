@@ -1,9 +1,10 @@
-// Runtime CPU dispatch for the few per-frame kernels that are worth it (kernel_exp.hpp,
-// squared_distances.hpp, lower_solve.hpp, ...). Builds for baseline x86-64 (SSE2, the portable default)
-// get an AVX2 version of each (the kernel expansion also an AVX-512 one), compiled through the `target`
-// function attribute and chosen once per process from CPUID; builds that already target AVX2
-// (-DIMUPOSE_NATIVE=ON) and other architectures use the plain (Eigen) code, which the compiler vectorises for
-// them.
+// Runtime CPU dispatch for the few kernels that are worth it: the per-frame ones (kernel_exp.hpp,
+// squared_distances.hpp, lower_solve.hpp, kernel_expansion.hpp) and the SMO solver's inner passes
+// (smo_working_set.hpp, kernel_row_gather.hpp). Builds for baseline x86-64 (SSE2, the portable
+// default) get an AVX2 version of each (the kernel expansion and the working-set passes also an
+// AVX-512 one), compiled through the `target` function attribute and chosen once per process from
+// CPUID; builds that already target AVX2 (-DIMUPOSE_NATIVE=ON) and other architectures use the plain
+// (Eigen) code, which the compiler vectorises for them.
 #pragma once
 
 #if !defined(__AVX2__) && (defined(__x86_64__) || defined(__i386__)) && \
