@@ -22,6 +22,7 @@
 #include "server/config.hpp"
 #include "server/huge_pages.hpp"
 #include "server/realtime.hpp"
+#include "support/huge_page_checks.hpp"
 
 namespace {
 
@@ -229,13 +230,7 @@ long anon_huge_kb() {
 
 // The real madvise calls on a 16 MiB block like a model's matrices: it ends up in huge pages.
 TEST(RealtimeSystem, HugePagesBackTheHeap) {
-#ifdef IMUPOSE_TEST_EMULATOR
-  // qemu-user accepts the guest's madvise() without passing it to the kernel, so no page is collapsed.
-  GTEST_SKIP() << "under user-mode emulation madvise() does not reach the kernel";
-#endif
-  const std::string thp = read_text("/sys/kernel/mm/transparent_hugepage/enabled");
-  if (thp.empty() || thp.find("[never]") != std::string::npos)
-    GTEST_SKIP() << "transparent huge pages are off here";
+  SKIP_WITHOUT_TRANSPARENT_HUGE_PAGES();                 // e.g. qemu-user: madvise() never reaches the kernel
   std::vector<double> model(std::size_t{2} << 20, 1.0);  // 16 MiB, touched
   const long before = anon_huge_kb();
   const HugePageOutcome h = back_with_huge_pages();

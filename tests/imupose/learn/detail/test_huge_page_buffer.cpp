@@ -11,15 +11,10 @@
 #include <string>
 #include <utility>
 
+#include "support/huge_page_checks.hpp"
+
 namespace imupose::detail {
 namespace {
-
-std::string read_text(const char* path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // The THPeligible line of the /proc/self/smaps mapping that holds `p`, or -1 without one.
 int thp_eligible(const void* p) {
@@ -69,12 +64,7 @@ TEST(HugePageBuffer, LargeBlocksAreEligibleForTransparentHugePages) {
 #ifndef __linux__
   GTEST_SKIP() << "transparent huge pages are a Linux feature";
 #endif
-#ifdef IMUPOSE_TEST_EMULATOR
-  GTEST_SKIP() << "under user-mode emulation madvise() does not reach the kernel";
-#endif
-  const std::string thp = read_text("/sys/kernel/mm/transparent_hugepage/enabled");
-  if (thp.empty() || thp.find("[never]") != std::string::npos)
-    GTEST_SKIP() << "transparent huge pages are off here";
+  SKIP_WITHOUT_TRANSPARENT_HUGE_PAGES();
   HugePageBuffer b(std::size_t{1} << 20U);  // 8 MB
   for (std::size_t i = 0; i < b.size(); i += 512) b.data()[i] = 1.0;
   const int eligible = thp_eligible(b.data());
