@@ -327,22 +327,26 @@ class SmoSolver {
   void reconstruct_gradient() {
     if (active_size_ == l_) return;
     for (std::size_t j = active_size_; j < l_; ++j) g_[j] = g_bar_[j] - 1.0;
-    std::size_t nr_free = 0;
+    // The free variables are listed first, so that the sums below run without a branch per entry (the
+    // same terms in the same order: the same doubles).
+    free_list_.clear();
     for (std::size_t j = 0; j < active_size_; ++j)
-      if (is_free(j)) ++nr_free;
+      if (is_free(j)) free_list_.push_back(j);
+    const std::size_t nr_free = free_list_.size();
     // Pick the loop order that touches fewer kernel entries (libsvm's heuristic).
     if (nr_free * l_ > 2 * active_size_ * (l_ - active_size_)) {
       for (std::size_t i = active_size_; i < l_; ++i) {
         const double* q_i = get_q(i, active_size_);
-        for (std::size_t j = 0; j < active_size_; ++j)
-          if (is_free(j)) g_[i] += alpha_[j] * q_i[j];
+        double g = g_[i];
+        for (const std::size_t j : free_list_) g += alpha_[j] * q_i[j];
+        g_[i] = g;
       }
     } else {
-      for (std::size_t i = 0; i < active_size_; ++i) {
-        if (!is_free(i)) continue;
+      const auto inactive = static_cast<Eigen::Index>(l_ - active_size_);
+      for (const std::size_t i : free_list_) {
         const double* q_i = get_q(i, l_);
-        const double a = alpha_[i];
-        for (std::size_t j = active_size_; j < l_; ++j) g_[j] += a * q_i[j];
+        column(g_, static_cast<Eigen::Index>(l_)).tail(inactive) +=
+            alpha_[i] * column(q_i, static_cast<Eigen::Index>(l_)).tail(inactive);
       }
     }
   }
@@ -456,6 +460,7 @@ class SmoSolver {
   std::size_t active_size_ = 0;
   bool unshrink_ = false;
   std::vector<std::pair<std::size_t, std::size_t>> shrink_swaps_;  // do_shrinking's, for the cache
+  std::vector<std::size_t> free_list_;                             // reconstruct_gradient's scratch
 };
 
 }  // namespace detail

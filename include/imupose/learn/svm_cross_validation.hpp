@@ -336,16 +336,10 @@ inline SvmTrainResult train_svm(const Eigen::Ref<const Eigen::MatrixXd>& x,
   rep.chosen_gamma = pairs[0].second;
   Eigen::MatrixXd best_decision;
   Eigen::VectorXi cv_label;
-  // One block of memory for every kernel table of this training (the cross-validation's, one per
-  // gamma, then the final model's), sized for the largest that fits the budget: its pages are faulted
-  // in and zeroed once, not once per table. Untouched pages cost nothing, so the peak is the largest
-  // table's, as with a table of its own each.
+  // The cross-validation's kernel tables, one per gamma and one after another, share one block on
+  // huge pages: its pages are faulted in and zeroed once, not once per table, and the SMO runs' row
+  // reads (2 s of CPU for a person's classifier) miss the TLB less.
   detail::HugePageBuffer table_memory;
-  const auto reserve_table_memory = [&](Eigen::Index rows) {
-    if (detail::kernel_table_fits(rows, opt) && detail::RbfKernelTable::entries(rows) > table_memory.size())
-      table_memory = detail::HugePageBuffer(detail::RbfKernelTable::entries(rows));
-  };
-  reserve_table_memory(l);
   if (need_cv) {
     if (opt.folds < 2)
       throw InvalidArgument("train_svm: cross-validation needs folds >= 2, got " + std::to_string(opt.folds));
@@ -360,7 +354,8 @@ inline SvmTrainResult train_svm(const Eigen::Ref<const Eigen::MatrixXd>& x,
         rows.push_back(static_cast<Eigen::Index>(i * static_cast<std::size_t>(l) / cap));
     }
     const Eigen::Index m = static_cast<Eigen::Index>(rows.size());
-    reserve_table_memory(m);  // when the final model's table is over the budget but the CV's is not
+    if (detail::kernel_table_fits(m, opt))
+      table_memory = detail::HugePageBuffer(detail::RbfKernelTable::entries(m));
     Eigen::MatrixXd zc(m, z.cols());
     cv_label.resize(m);
     std::vector<std::string> cv_groups;
@@ -417,6 +412,15 @@ inline SvmTrainResult train_svm(const Eigen::Ref<const Eigen::MatrixXd>& x,
   std::unique_ptr<const detail::RbfKernelTable> table;
   std::vector<Eigen::Index> table_rows;
   if (detail::kernel_table_fits(l, opt)) {
+    // Into the cross-validation's block when it is large enough (no frames beyond the CV's). A larger
+    // table is written once and read for a fraction of a second: on this project's 2-core VM, fresh
+    // huge pages cost more to fault in (the host backs 2 MB at a time) than their TLB savings return
+    // (4800 frames: 0.45-0.58 s on huge pages, 0.32-0.40 s on 4 KB ones, docs/training.md).
+    if (!detail::RbfKernelTable::holds(&table_memory, l)) {
+      table_memory = detail::HugePageBuffer();  // the CV block goes first: one block at a time
+      table_memory = detail::HugePageBuffer(detail::RbfKernelTable::entries(l),
+                                            detail::HugePageBuffer::Pages::kOrdinary);
+    }
     table = std::make_unique<const detail::RbfKernelTable>(z, o.gamma, detail::resolve_threads(opt.threads),
                                                            &table_memory);
     table_rows.resize(static_cast<std::size_t>(l));

@@ -23,9 +23,13 @@ class HugePageBuffer {
   /// Huge pages are 2 MB on x86-64 and on arm64 with 4 KB base pages.
   static constexpr std::size_t kHugePage = std::size_t{2} << 20U;
 
+  /// kOrdinary asks for 4 KB pages even where THP is "always": for memory that is written once and
+  /// read briefly, where the first fill's cost decides (see below).
+  enum class Pages { kHuge, kOrdinary };
+
   HugePageBuffer() = default;
   /// `count` doubles, uninitialised. Throws std::bad_alloc when the memory is not there.
-  explicit HugePageBuffer(std::size_t count) : count_(count) {
+  explicit HugePageBuffer(std::size_t count, Pages pages = Pages::kHuge) : count_(count) {
     if (count == 0) return;
     const std::size_t bytes = count * sizeof(double);
     if (bytes < kHugePage) {
@@ -35,8 +39,11 @@ class HugePageBuffer {
     const std::size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
     void* p = std::aligned_alloc(kHugePage, rounded);
     if (p == nullptr) throw std::bad_alloc();
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-    (void)::madvise(p, rounded, MADV_HUGEPAGE);  // advice only: refused, the pages are 4 KB ones
+#if defined(__linux__) && defined(MADV_HUGEPAGE) && defined(MADV_NOHUGEPAGE)
+    // Advice only: refused, the pages are 4 KB ones.
+    (void)::madvise(p, rounded, pages == Pages::kHuge ? MADV_HUGEPAGE : MADV_NOHUGEPAGE);
+#else
+    (void)pages;
 #endif
     data_ = Storage(static_cast<double*>(p), Free{true});
   }

@@ -9,13 +9,40 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <memory>
+#include <new>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
 namespace imupose::detail {
 
+/// std::allocator whose value-initialisation is default-initialisation, so that a cached row grown by
+/// resize() is not zeroed first: the caller writes every new entry, and the zeroing was 2.5 % of a
+/// person's posetrain.
+template <typename T>
+struct UninitialisedAllocator : std::allocator<T> {
+  template <typename U>
+  struct rebind {
+    using other = UninitialisedAllocator<U>;
+  };
+  UninitialisedAllocator() = default;
+  template <typename U>
+  explicit UninitialisedAllocator(const UninitialisedAllocator<U>& /*other*/) noexcept {}
+  template <typename U>
+  void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <typename U, typename... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+
 class KernelRowCache {
  public:
+  using Row = std::vector<double, UninitialisedAllocator<double>>;
+
   /// `count` rows of at most `count` entries; `budget_bytes` bounds the stored entries. The budget is
   /// raised to two full rows, because the solver holds the rows of both working-set indices at once.
   KernelRowCache(std::size_t count, std::size_t budget_bytes)
@@ -31,7 +58,7 @@ class KernelRowCache {
   /// caller computes entries [have, len)). The pointer stays valid until a later get() evicts it; the
   /// two most recently requested rows are never evicted by one get() since capacity >= 2 full rows.
   double* get(std::size_t index, std::size_t len, std::size_t& have) {
-    std::vector<double>& row = rows_[index];
+    Row& row = rows_[index];
     if (!row.empty()) unlink(index);
     have = row.size();
     if (len > have) {
@@ -40,7 +67,7 @@ class KernelRowCache {
         const std::size_t old = next_[n_];
         unlink(old);
         free_ += rows_[old].size();
-        std::vector<double>().swap(rows_[old]);
+        Row().swap(rows_[old]);
       }
       row.resize(len);
       free_ -= more;
@@ -59,14 +86,14 @@ class KernelRowCache {
     if (i > j) std::swap(i, j);
     for (std::size_t h = next_[n_]; h != n_;) {
       const std::size_t following = next_[h];
-      std::vector<double>& row = rows_[h];
+      Row& row = rows_[h];
       if (row.size() > i) {
         if (row.size() > j) {
           std::swap(row[i], row[j]);
         } else {
           unlink(h);
           free_ += row.size();
-          std::vector<double>().swap(row);
+          Row().swap(row);
         }
       }
       h = following;
@@ -86,7 +113,7 @@ class KernelRowCache {
     constexpr std::size_t kNever = static_cast<std::size_t>(-1);
     std::vector<std::pair<std::size_t, std::size_t>> drops;  // (step, row)
     for (std::size_t h = next_[n_]; h != n_; h = next_[h]) {
-      std::vector<double>& row = rows_[h];
+      Row& row = rows_[h];
       const std::size_t len = row.size();
       std::size_t dropped_at = kNever;
       for (std::size_t step = 0; step < swaps.size(); ++step) {
@@ -123,7 +150,7 @@ class KernelRowCache {
         const std::size_t x = where_[drop->second];
         unlink(x);
         free_ += rows_[x].size();
-        std::vector<double>().swap(rows_[x]);
+        Row().swap(rows_[x]);
       }
     }
   }
@@ -136,7 +163,7 @@ class KernelRowCache {
   }
   [[nodiscard]] std::size_t free_entries() const noexcept { return free_; }
   /// Row `index` as cached (empty when not cached).
-  [[nodiscard]] const std::vector<double>& cached_row(std::size_t index) const { return rows_[index]; }
+  [[nodiscard]] const Row& cached_row(std::size_t index) const { return rows_[index]; }
 
   [[nodiscard]] std::size_t capacity_entries() const noexcept { return capacity_; }
 
@@ -152,7 +179,7 @@ class KernelRowCache {
     prev_[n_] = h;
   }
 
-  std::vector<std::vector<double>> rows_;
+  std::vector<Row> rows_;
   std::vector<std::size_t> prev_;
   std::vector<std::size_t> next_;
   std::vector<std::size_t> at_;     // swap_indices' scratch

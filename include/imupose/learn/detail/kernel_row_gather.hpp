@@ -2,7 +2,7 @@
 // the solver's variables are a permuted subset of the table's samples, so row i of Q is a gather of
 // table row i at the variables' table positions, with the sign of y_i y_k. Computing such rows is a
 // tenth of a cross-validation's time; on AVX2 CPUs (portable x86-64 builds, cpu_dispatch.hpp) four
-// entries go at a time with one hardware gather. The sign is applied by flipping the sign bit where
+// entries go at a time. The sign is applied by flipping the sign bit where
 // y_k differs from y_i, which for a kernel value (never negative, never NaN) is exactly the product
 // (y_i y_k) K_ik of the scalar code: both paths give the same doubles (test_kernel_row_gather.cpp).
 //
@@ -44,8 +44,10 @@ __attribute__((target("avx2"))) inline void gather_q_row_avx2(const double* kern
     int labels = 0;
     std::memcpy(&labels, y + k, 4);
     const __m256i same = _mm256_cmpeq_epi64(_mm256_cvtepi8_epi64(_mm_cvtsi32_si128(labels)), label_i);
-    const __m256i at = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(column + k));
-    const __m256d value = _mm256_i64gather_pd(kernel_row, at, 8);
+    // Four plain loads, not vgatherqpd: the hardware gather took 1.5x their time on an AMD Zen 5
+    // (2400-entry rows of a 72 MB table: 3.7 against 2.4 us cold, 2.0 against 1.2 us in cache).
+    const __m256d value = _mm256_set_pd(kernel_row[column[k + 3]], kernel_row[column[k + 2]],
+                                        kernel_row[column[k + 1]], kernel_row[column[k]]);
     _mm256_storeu_pd(out + k, _mm256_xor_pd(value, _mm256_andnot_pd(_mm256_castsi256_pd(same), sign)));
   }
   gather_q_row_generic(kernel_row, column, y, y_i, k, last, out);

@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <cstddef>
 
 #include "imupose/learn/detail/huge_page_buffer.hpp"
@@ -71,9 +72,15 @@ class RbfKernelTable {
       fill_upper(first);
       if (l - 1 - first != first) fill_upper(l - 1 - first);
     });
-    parallel_for(static_cast<std::size_t>(l), threads, [&](std::size_t task) {
-      const auto i = static_cast<Eigen::Index>(task);
-      k_.row(i).head(i) = k_.col(i).head(i).transpose();
+    // The mirror in square tiles: a row at a time would read a column of the upper triangle, one
+    // cache line per entry.
+    const Eigen::Index tiles = (l + kMirrorTile - 1) / kMirrorTile;
+    parallel_for(static_cast<std::size_t>(tiles), threads, [&](std::size_t task) {
+      const Eigen::Index i0 = static_cast<Eigen::Index>(task) * kMirrorTile;
+      const Eigen::Index i1 = std::min(i0 + kMirrorTile, l);
+      for (Eigen::Index j0 = 0; j0 <= i0; j0 += kMirrorTile)
+        for (Eigen::Index i = i0; i < i1; ++i)
+          for (Eigen::Index j = j0, j1 = std::min(j0 + kMirrorTile, i); j < j1; ++j) k_(i, j) = k_(j, i);
     });
   }
 
@@ -92,6 +99,8 @@ class RbfKernelTable {
   [[nodiscard]] const double* row(Eigen::Index i) const noexcept { return k_.row(i).data(); }
 
  private:
+  static constexpr Eigen::Index kMirrorTile = 64;  // 64 x 64 doubles: 32 KB, a tile stays in L1/L2
+
   double gamma_;
   HugePageBuffer storage_;         // own memory (empty when written into `reuse`), on huge pages
   Eigen::Map<RowMajorSamples> k_;  // rows() x rows()

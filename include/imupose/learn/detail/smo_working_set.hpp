@@ -76,6 +76,11 @@ namespace smo_wss {
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
 // A candidate t whose b² < |best| a (1 − 2⁻⁴⁰) loses without the division: each product rounds by
 // < 2⁻⁵², so b² / a < |best| (1 − 2⁻⁴¹) exactly, and the rounded −b² / a is strictly above best.
+// The vector passes test against the best value of all their lanes so far, not the candidate's own
+// lane's: a candidate strictly worse than a value already found cannot be the final choice, and the
+// choice (the smallest value, ties to the largest index) keeps its lane's best, because no candidate
+// equal to it is ever skipped. The test then fails for nearly every candidate, so the branch around
+// the division is predictable.
 inline constexpr double kSkipMargin = 1.0 - 0x1p-40;
 
 inline bool in_up(signed char y, SmoBound bound) {
@@ -296,9 +301,9 @@ __attribute__((target("avx2"))) inline MaxViolator update_gradient_find_max_viol
   return smo_wss::max_violator_result(v, n4, best);
 }
 
-/// j of the pair and gmax2, four variables at a time (same result as find_second_choice_generic). Each
-/// lane skips the division for candidates that lose against its own best (which is never better than
-/// the final best, so they lose against that too); four that all lose skip it together.
+/// j of the pair and gmax2, four variables at a time (same result as find_second_choice_generic). A
+/// candidate skips the division when it loses against the best value of all lanes so far (see
+/// smo_wss::kSkipMargin); four that all lose skip it together.
 __attribute__((target("avx2"))) inline SecondChoice find_second_choice_avx2(const SmoVariables& v,
                                                                             const MaxViolator& up,
                                                                             const double* q_i,
@@ -316,6 +321,7 @@ __attribute__((target("avx2"))) inline SecondChoice find_second_choice_avx2(cons
   const __m256d margin = _mm256_set1_pd(smo_wss::kSkipMargin);
   __m256d gmax2 = _mm256_set1_pd(-smo_wss::kInf);
   smo_wss::LaneBest best = smo_wss::lane_best_start(smo_wss::kInf);
+  __m256d best_of_lanes = inf;
   __m256i index = _mm256_setr_epi64x(0, 1, 2, 3);
   const __m256i four = _mm256_set1_epi64x(4);
   for (std::size_t t = 0; t < n4; t += 4, index = _mm256_add_epi64(index, four)) {
@@ -335,13 +341,18 @@ __attribute__((target("avx2"))) inline SecondChoice find_second_choice_avx2(cons
     const __m256d quad = _mm256_sub_pd(a, _mm256_xor_pd(b, flip));
     const __m256d gd2 = _mm256_mul_pd(grad_diff, grad_diff);
     const __m256d positive_quad = _mm256_cmp_pd(quad, zero, _CMP_GT_OQ);
-    const __m256d bound = _mm256_mul_pd(_mm256_mul_pd(_mm256_xor_pd(best.value, sign), quad), margin);
+    const __m256d bound = _mm256_mul_pd(_mm256_mul_pd(_mm256_xor_pd(best_of_lanes, sign), quad), margin);
     const __m256d loses = _mm256_and_pd(positive_quad, _mm256_and_pd(_mm256_cmp_pd(bound, inf, _CMP_LT_OQ),
                                                                      _mm256_cmp_pd(gd2, bound, _CMP_LT_OQ)));
     const __m256d need = _mm256_andnot_pd(loses, candidate);
     if (_mm256_movemask_pd(need) == 0) continue;
     const __m256d obj = _mm256_div_pd(_mm256_xor_pd(gd2, sign), _mm256_blendv_pd(tau, quad, positive_quad));
-    smo_wss::lane_take(best, obj, index, _mm256_and_pd(need, _mm256_cmp_pd(obj, best.value, _CMP_LE_OQ)));
+    const __m256d take = _mm256_and_pd(need, _mm256_cmp_pd(obj, best.value, _CMP_LE_OQ));
+    smo_wss::lane_take(best, obj, index, take);
+    if (_mm256_movemask_pd(take) != 0) {
+      const __m256d halves = _mm256_min_pd(best.value, _mm256_permute2f128_pd(best.value, best.value, 1));
+      best_of_lanes = _mm256_min_pd(halves, _mm256_permute_pd(halves, 0b0101));
+    }
   }
   alignas(32) double maxima[4];
   _mm256_store_pd(maxima, gmax2);
@@ -486,8 +497,8 @@ __attribute__((target("avx512f,avx2"))) inline MaxViolator update_gradient_find_
   return max_violator_result8(v, n8, best);
 }
 
-/// find_second_choice_avx2 eight variables at a time (the same result: a lane skips the division only
-/// for candidates that lose against its own best, whatever the lanes).
+/// find_second_choice_avx2 eight variables at a time (the same result: a candidate skips the division
+/// only when it loses against the best value of all lanes so far, whatever the lanes).
 __attribute__((target("avx512f,avx2"))) inline SecondChoice find_second_choice_avx512(const SmoVariables& v,
                                                                                       const MaxViolator& up,
                                                                                       const double* q_i,
@@ -504,6 +515,7 @@ __attribute__((target("avx512f,avx2"))) inline SecondChoice find_second_choice_a
   const __m512d margin = _mm512_set1_pd(kSkipMargin);
   __m512d gmax2 = _mm512_set1_pd(-kInf);
   LaneBest8 best = lane_best_start8(kInf);
+  __m512d best_of_lanes = inf;
   __m512i index = first_lane_indices8();
   const __m512i eight = _mm512_set1_epi64(8);
   for (std::size_t t = 0; t < n8; t += 8, index = _mm512_add_epi64(index, eight)) {
@@ -514,21 +526,29 @@ __attribute__((target("avx512f,avx2"))) inline SecondChoice find_second_choice_a
     const __m512d yg = flip_sign8(_mm512_loadu_pd(v.gradient + t), flip);
     gmax2 = _mm512_mask_max_pd(gmax2, in, gmax2, yg);
     const __m512d grad_diff = add8(gmax, yg);
+    // No early exit for blocks without a candidate (the AVX2 pass has one): on eight lanes it is hard
+    // to predict, and the loads below cost less than its mispredictions (3-4 % of posetrain on Zen 5).
     const auto candidate = static_cast<__mmask8>(in & _mm512_cmp_pd_mask(grad_diff, zero, _CMP_GT_OQ));
-    if (candidate == 0) continue;
     const __m512d a = add8(qd_i, _mm512_loadu_pd(qd + t));
     const __m512d b = mul8(two_yi, _mm512_loadu_pd(q_i + t));
     const __m512d quad = sub8(a, flip_sign8(b, flip));
     const __m512d gd2 = mul8(grad_diff, grad_diff);
     const __mmask8 positive_quad = _mm512_cmp_pd_mask(quad, zero, _CMP_GT_OQ);
-    const __m512d bound = mul8(mul8(flip_sign8(best.value, kAllLanes), quad), margin);
+    const __m512d bound = mul8(mul8(flip_sign8(best_of_lanes, kAllLanes), quad), margin);
     const auto loses = static_cast<__mmask8>(positive_quad & _mm512_cmp_pd_mask(bound, inf, _CMP_LT_OQ) &
                                              _mm512_cmp_pd_mask(gd2, bound, _CMP_LT_OQ));
     const auto need = static_cast<__mmask8>(candidate & ~loses);
     if (need == 0) continue;
     const __m512d obj = div8(flip_sign8(gd2, kAllLanes), _mm512_mask_mov_pd(tau, positive_quad, quad));
-    lane_take8(best, obj, index,
-               static_cast<__mmask8>(need & _mm512_cmp_pd_mask(obj, best.value, _CMP_LE_OQ)));
+    const auto take = static_cast<__mmask8>(need & _mm512_cmp_pd_mask(obj, best.value, _CMP_LE_OQ));
+    lane_take8(best, obj, index, take);
+    if (take != 0) {  // rare: a comparison loop (GCC 12 warns of _mm512_reduce_min_pd's undefined operand)
+      alignas(64) double lanes[8];
+      _mm512_store_pd(lanes, best.value);
+      double lowest = lanes[0];
+      for (const double l : lanes) lowest = l < lowest ? l : lowest;
+      best_of_lanes = _mm512_set1_pd(lowest);
+    }
   }
   alignas(64) double maxima[8];
   _mm512_store_pd(maxima, gmax2);

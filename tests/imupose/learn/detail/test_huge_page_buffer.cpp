@@ -72,5 +72,18 @@ TEST(HugePageBuffer, LargeBlocksAreEligibleForTransparentHugePages) {
   EXPECT_EQ(eligible, 1);
 }
 
+TEST(HugePageBuffer, OrdinaryPagesAreAskedForWhenRequested) {
+#ifndef __linux__
+  GTEST_SKIP() << "transparent huge pages are a Linux feature";
+#endif
+  SKIP_WITHOUT_TRANSPARENT_HUGE_PAGES();
+  HugePageBuffer b(std::size_t{1} << 20U, HugePageBuffer::Pages::kOrdinary);  // 8 MB
+  for (std::size_t i = 0; i < b.size(); i += 512) b.data()[i] = 1.0;
+  EXPECT_EQ(reinterpret_cast<std::uintptr_t>(b.data()) % HugePageBuffer::kHugePage, 0U);
+  const int eligible = thp_eligible(b.data());
+  if (eligible < 0) GTEST_SKIP() << "this kernel's smaps has no THPeligible field";
+  EXPECT_EQ(eligible, 0);  // MADV_NOHUGEPAGE, even where THP is "always"
+}
+
 }  // namespace
 }  // namespace imupose::detail

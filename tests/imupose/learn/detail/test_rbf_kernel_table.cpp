@@ -22,30 +22,34 @@ RowMajorSamples random_samples(Eigen::Index n, Eigen::Index d, unsigned seed) {
 }
 
 TEST(RbfKernelTable, HoldsTheRbfKernelOfEveryPair) {
-  const RowMajorSamples x = random_samples(41, 7, 1);
-  const double gamma = 0.3;
-  const RbfKernelTable table(x, gamma, 2);
-  ASSERT_EQ(table.rows(), 41);
-  EXPECT_EQ(table.gamma(), gamma);
-  EXPECT_EQ(RbfKernelTable::bytes_for(41), 41U * 41U * sizeof(double));
-  for (Eigen::Index i = 0; i < 41; ++i) {
-    EXPECT_EQ(table.row(i)[i], 1.0);
-    for (Eigen::Index k = 0; k < 41; ++k) {
-      const double arg = -gamma * (x.row(i) - x.row(k)).squaredNorm();
-      const double expected = std::exp(arg);
-      // The distance's rounding (summation order) is scaled by |arg| in exp's relative error.
-      EXPECT_NEAR(table.row(i)[k], expected, 1e-15 * (1 + std::abs(arg)) * expected) << i << "," << k;
-      EXPECT_EQ(table.row(i)[k], table.row(k)[i]) << "symmetric bit for bit";
+  // 41 samples: within one tile of the mirror step; 150: tiles of 64 with a ragged last one.
+  for (const Eigen::Index n : {Eigen::Index{41}, Eigen::Index{150}}) {
+    const RowMajorSamples x = random_samples(n, 7, 1);
+    const double gamma = 0.3;
+    const RbfKernelTable table(x, gamma, 2);
+    ASSERT_EQ(table.rows(), n);
+    EXPECT_EQ(table.gamma(), gamma);
+    EXPECT_EQ(RbfKernelTable::bytes_for(static_cast<std::size_t>(n)),
+              static_cast<std::size_t>(n * n) * sizeof(double));
+    for (Eigen::Index i = 0; i < n; ++i) {
+      EXPECT_EQ(table.row(i)[i], 1.0);
+      for (Eigen::Index k = 0; k < n; ++k) {
+        const double arg = -gamma * (x.row(i) - x.row(k)).squaredNorm();
+        const double expected = std::exp(arg);
+        // The distance's rounding (summation order) is scaled by |arg| in exp's relative error.
+        ASSERT_NEAR(table.row(i)[k], expected, 1e-15 * (1 + std::abs(arg)) * expected) << i << "," << k;
+        ASSERT_EQ(table.row(i)[k], table.row(k)[i]) << "symmetric bit for bit";
+      }
     }
   }
 }
 
 TEST(RbfKernelTable, ThreadCountDoesNotChangeAnEntry) {
-  const RowMajorSamples x = random_samples(33, 5, 2);
+  const RowMajorSamples x = random_samples(133, 5, 2);
   const RbfKernelTable one(x, 0.7, 1);
   const RbfKernelTable three(x, 0.7, 3);
-  for (Eigen::Index i = 0; i < 33; ++i)
-    for (Eigen::Index k = 0; k < 33; ++k) EXPECT_EQ(one.row(i)[k], three.row(i)[k]);
+  for (Eigen::Index i = 0; i < 133; ++i)
+    for (Eigen::Index k = 0; k < 133; ++k) ASSERT_EQ(one.row(i)[k], three.row(i)[k]);
 }
 
 TEST(RbfKernelRow, EntryIsIndependentOfPositionAndLength) {
