@@ -36,6 +36,7 @@
 
 #include "imupose/core/angles.hpp"
 #include "imupose/core/error.hpp"
+#include "imupose/learn/detail/blocked_cholesky.hpp"
 #include "imupose/learn/detail/parallel_for.hpp"
 #include "imupose/learn/gp_model.hpp"
 #include "imupose/learn/joint_uncertainty.hpp"
@@ -99,10 +100,15 @@ inline LeaveGroupOut leave_group_out(const GpModel& m, std::vector<int> groups) 
   out.residual.resize(n, m.output_dim());
   out.variance.resize(n);
   out.groups = static_cast<int>(rows_of.size());
-  // P = K⁻¹ = L⁻ᵀ L⁻¹.
-  Eigen::MatrixXd linv = Eigen::MatrixXd::Identity(n, n);
-  m.chol_lower.triangularView<Eigen::Lower>().solveInPlace(linv);
-  const Eigen::MatrixXd p = linv.transpose() * linv;
+  // P = K⁻¹ = L⁻ᵀ L⁻¹, its lower triangle, by the GP fit's blocked kernels (a third of the flops of a
+  // dense solve and product; one thread, since the activities run in parallel).
+  detail::DenseWorkers dense(1);
+  Eigen::MatrixXd linv(n, n);
+  detail::invert_lower(m.chol_lower, linv, dense);
+  Eigen::MatrixXd p(n, n);
+  for (Eigen::Index jb = 0; jb < detail::block_count(n); ++jb)
+    detail::lower_gram_block_column(linv, jb, p, dense.scratch[0]);
+  const auto p_at = [&p](Eigen::Index a, Eigen::Index b) { return a >= b ? p(a, b) : p(b, a); };
   for (const auto& [g, rows] : rows_of) {
     const auto b = static_cast<Eigen::Index>(rows.size());
     Eigen::MatrixXd pbb(b, b);
@@ -110,7 +116,7 @@ inline LeaveGroupOut leave_group_out(const GpModel& m, std::vector<int> groups) 
     for (Eigen::Index i = 0; i < b; ++i) {
       wb.row(i) = m.weights.row(rows[static_cast<std::size_t>(i)]);
       for (Eigen::Index k = 0; k < b; ++k)
-        pbb(i, k) = p(rows[static_cast<std::size_t>(i)], rows[static_cast<std::size_t>(k)]);
+        pbb(i, k) = p_at(rows[static_cast<std::size_t>(i)], rows[static_cast<std::size_t>(k)]);
     }
     const Eigen::LLT<Eigen::MatrixXd> llt(pbb);
     if (llt.info() != Eigen::Success)
@@ -137,12 +143,19 @@ inline double coverage_calibration_factor(std::vector<double> z2) {
   const std::vector<double> levels = calibration_levels();
   std::vector<double> q2;
   for (double p : levels) q2.push_back(std::pow(gaussian_coverage_quantile(p), 2));
+  // below[k]: how many z² lie under b q_k², kept from one grid step to the next. The grid's thresholds
+  // rise with b, so each count moves by a few places per step instead of a binary search per level
+  // (the same counts as std::lower_bound, hence the same cost values).
+  std::vector<std::size_t> below(levels.size(), 0);
   auto cost = [&](double log_b) {
     const double b = std::exp(log_b);
     double s = 0.0;
     for (std::size_t k = 0; k < levels.size(); ++k) {
-      const auto below = std::lower_bound(z2.begin(), z2.end(), b * q2[k]) - z2.begin();
-      const double cov = static_cast<double>(below) / static_cast<double>(z2.size());
+      const double threshold = b * q2[k];
+      std::size_t& n = below[k];
+      while (n > 0 && z2[n - 1] >= threshold) --n;
+      while (n < z2.size() && z2[n] < threshold) ++n;
+      const double cov = static_cast<double>(n) / static_cast<double>(z2.size());
       s += (cov - levels[k]) * (cov - levels[k]);
     }
     return s;

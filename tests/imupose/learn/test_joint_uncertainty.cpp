@@ -12,8 +12,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <string>
+#include <vector>
 
 namespace imupose {
 namespace {
@@ -117,6 +119,65 @@ TEST(JointUncertainty, GaussianQuantilesAndCoverageCalibration) {
   EXPECT_NEAR(coverage_calibration_factor(unit), 1.0, 0.05);
   EXPECT_NEAR(coverage_calibration_factor(wide), 9.0, 0.45);
   EXPECT_EQ(coverage_calibration_factor({}), 1.0);
+}
+
+// The factor as first written: a binary search per calibration level and grid step. The incremental
+// counts of coverage_calibration_factor must reproduce it exactly.
+double coverage_calibration_factor_by_search(std::vector<double> z2) {
+  z2.erase(std::remove_if(z2.begin(), z2.end(), [](double v) { return !std::isfinite(v); }), z2.end());
+  if (z2.empty()) return 1.0;
+  std::sort(z2.begin(), z2.end());
+  const std::vector<double> levels = calibration_levels();
+  std::vector<double> q2;
+  for (double p : levels) q2.push_back(std::pow(gaussian_coverage_quantile(p), 2));
+  auto cost = [&](double log_b) {
+    const double b = std::exp(log_b);
+    double s = 0.0;
+    for (std::size_t k = 0; k < levels.size(); ++k) {
+      const auto below = std::lower_bound(z2.begin(), z2.end(), b * q2[k]) - z2.begin();
+      const double cov = static_cast<double>(below) / static_cast<double>(z2.size());
+      s += (cov - levels[k]) * (cov - levels[k]);
+    }
+    return s;
+  };
+  constexpr int kSteps = 3200;
+  constexpr double kLo = -18.42, kHi = 18.42;
+  double best = cost(kLo);
+  int first = 0, last = 0;
+  for (int i = 1; i <= kSteps; ++i) {
+    const double c = cost(kLo + (kHi - kLo) * i / kSteps);
+    if (c < best - 1e-15) {
+      best = c;
+      first = last = i;
+    } else if (c <= best + 1e-15 && last == i - 1) {
+      last = i;
+    }
+  }
+  return std::exp(kLo + (kHi - kLo) * 0.5 * (first + last) / kSteps);
+}
+
+TEST(JointUncertainty, CoverageCalibrationEqualsTheBinarySearchPerLevel) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n01;
+  std::uniform_real_distribution<double> spread(-6.0, 6.0);
+  for (const std::size_t n : {std::size_t{1}, std::size_t{7}, std::size_t{60}, std::size_t{500}}) {
+    for (int trial = 0; trial < 4; ++trial) {
+      const double scale = std::exp(spread(rng));  // factors from about 0.0025 to 400
+      std::vector<double> z2;
+      for (std::size_t i = 0; i < n; ++i) {
+        const double z = n01(rng);
+        z2.push_back(scale * z * z);
+      }
+      if (trial == 3) {  // ties, exact zeros and non-finite values, as real residuals can have
+        z2.push_back(0.0);
+        z2.push_back(z2.front());
+        z2.push_back(std::numeric_limits<double>::infinity());
+        z2.push_back(std::numeric_limits<double>::quiet_NaN());
+      }
+      EXPECT_EQ(coverage_calibration_factor(z2), coverage_calibration_factor_by_search(z2))
+          << n << " values, trial " << trial;
+    }
+  }
 }
 
 TEST(JointUncertainty, FitGivesPositiveFactorsAndAHighQuantileThreshold) {
