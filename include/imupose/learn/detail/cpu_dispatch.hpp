@@ -1,8 +1,9 @@
 // Runtime CPU dispatch for the few kernels that are worth it: the per-frame ones (kernel_exp.hpp,
-// squared_distances.hpp, lower_solve.hpp, kernel_expansion.hpp) and the SMO solver's inner passes
-// (smo_working_set.hpp, kernel_row_gather.hpp). Builds for baseline x86-64 (SSE2, the portable
-// default) get an AVX2 version of each (the kernel expansion and the working-set passes also an
-// AVX-512 one), compiled through the `target` function attribute and chosen once per process from
+// squared_distances.hpp, lower_solve.hpp, kernel_expansion.hpp), the SMO solver's inner passes
+// (smo_working_set.hpp, kernel_row_gather.hpp) and the GP fit's GEMM micro-kernel (packed_gemm.hpp).
+// Builds for baseline x86-64 (SSE2, the portable default) get an AVX2 version of each (the kernel
+// expansion, the working-set passes and the GEMM micro-kernel also an AVX-512 one), compiled through
+// the `target` function attribute and chosen once per process from
 // CPUID; builds that already target AVX2 (-DIMUPOSE_NATIVE=ON) and other architectures use the plain
 // (Eigen) code, which the compiler vectorises for them.
 #pragma once
@@ -32,9 +33,8 @@ inline bool cpu_has_avx2() noexcept {
 }
 
 /// True when cpu_has_avx2() and the CPU and the OS also support AVX-512F (the 512-bit registers and
-/// their mask registers), read once. Only the per-frame kernel expansion has an AVX-512 path
-/// (kernel_expansion.hpp). IMUPOSE_NO_AVX512=1 forces the AVX2 path instead (IMUPOSE_NO_AVX2=1 turns
-/// off both).
+/// their mask registers), read once. IMUPOSE_NO_AVX512=1 forces the AVX2 paths instead
+/// (IMUPOSE_NO_AVX2=1 turns off both).
 inline bool cpu_has_avx512() noexcept {
   static const bool has = [] {
     const char* off = std::getenv("IMUPOSE_NO_AVX512");

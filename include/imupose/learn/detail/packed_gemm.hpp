@@ -8,8 +8,9 @@
 // SSE2 without FMA, a quarter of what this machine's AVX2/FMA cores do. The 8×6 micro-kernel below is
 // compiled for AVX2+FMA through the `target` attribute and chosen at run time (cpu_dispatch.hpp); the
 // portable micro-kernel is the same loop on Eigen's fixed-size types (SSE2, NEON, or whatever the build
-// targets). The two paths agree to rounding (FMA rounds once), not bitwise. Within one path every element
-// of C is summed in a fixed order that depends only on the shapes, never on threads.
+// targets). The two paths agree to rounding (FMA rounds once), not bitwise. On AVX-512F CPUs the same
+// tile runs as six 8-lane columns, bitwise the AVX2 kernel's results. Within one path every element of C
+// is summed in a fixed order that depends only on the shapes, never on threads.
 #pragma once
 
 #include <Eigen/Core>
@@ -101,11 +102,41 @@ __attribute__((target("avx2,fma"))) inline void gemm_micro_avx2(const double* a,
   _mm256_storeu_pd(c + 5 * ldc, _mm256_fmadd_pd(sv, c50, _mm256_loadu_pd(c + 5 * ldc)));
   _mm256_storeu_pd(c + 5 * ldc + 4, _mm256_fmadd_pd(sv, c51, _mm256_loadu_pd(c + 5 * ldc + 4)));
 }
+
+/// The same tile on AVX-512F: one 8-lane register per column of the tile. Every element of C gets the
+/// same fused multiply-adds in the same order as in gemm_micro_avx2, so the two are bitwise equal.
+__attribute__((target("avx512f,avx2,fma"))) inline void gemm_micro_avx512(const double* a, const double* b,
+                                                                          Eigen::Index depth, double s,
+                                                                          double* c,
+                                                                          Eigen::Index ldc) noexcept {
+  __m512d c0 = _mm512_setzero_pd(), c1 = c0, c2 = c0, c3 = c0, c4 = c0, c5 = c0;
+  for (Eigen::Index p = 0; p < depth; ++p) {
+    const __m512d ap = _mm512_loadu_pd(a + kGemmRows * p);
+    const double* bp = b + kGemmCols * p;
+    c0 = _mm512_fmadd_pd(ap, _mm512_set1_pd(bp[0]), c0);
+    c1 = _mm512_fmadd_pd(ap, _mm512_set1_pd(bp[1]), c1);
+    c2 = _mm512_fmadd_pd(ap, _mm512_set1_pd(bp[2]), c2);
+    c3 = _mm512_fmadd_pd(ap, _mm512_set1_pd(bp[3]), c3);
+    c4 = _mm512_fmadd_pd(ap, _mm512_set1_pd(bp[4]), c4);
+    c5 = _mm512_fmadd_pd(ap, _mm512_set1_pd(bp[5]), c5);
+  }
+  const __m512d sv = _mm512_set1_pd(s);
+  _mm512_storeu_pd(c, _mm512_fmadd_pd(sv, c0, _mm512_loadu_pd(c)));
+  _mm512_storeu_pd(c + ldc, _mm512_fmadd_pd(sv, c1, _mm512_loadu_pd(c + ldc)));
+  _mm512_storeu_pd(c + 2 * ldc, _mm512_fmadd_pd(sv, c2, _mm512_loadu_pd(c + 2 * ldc)));
+  _mm512_storeu_pd(c + 3 * ldc, _mm512_fmadd_pd(sv, c3, _mm512_loadu_pd(c + 3 * ldc)));
+  _mm512_storeu_pd(c + 4 * ldc, _mm512_fmadd_pd(sv, c4, _mm512_loadu_pd(c + 4 * ldc)));
+  _mm512_storeu_pd(c + 5 * ldc, _mm512_fmadd_pd(sv, c5, _mm512_loadu_pd(c + 5 * ldc)));
+}
 #endif
 
 inline void gemm_micro(const double* a, const double* b, Eigen::Index depth, double s, double* c,
                        Eigen::Index ldc) noexcept {
 #ifdef IMUPOSE_AVX2_DISPATCH
+  if (cpu_has_avx512()) {
+    gemm_micro_avx512(a, b, depth, s, c, ldc);
+    return;
+  }
   if (cpu_has_avx2()) {
     gemm_micro_avx2(a, b, depth, s, c, ldc);
     return;

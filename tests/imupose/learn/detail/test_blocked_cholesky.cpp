@@ -70,6 +70,20 @@ TEST(PackedGemm, Avx2MicroKernelAgreesWithThePortableOneToRounding) {
   EXPECT_LT((c1 - c2).cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_EQ(c1.bottomRows(3), c2.bottomRows(3));  // rows beyond the tile untouched
 }
+
+TEST(PackedGemm, Avx512MicroKernelIsBitwiseTheAvx2One) {
+  if (!cpu_has_avx512()) GTEST_SKIP() << "no AVX-512F on this CPU (or IMUPOSE_NO_AVX512 set)";
+  std::srand(6);
+  for (const Eigen::Index depth : {Eigen::Index{1}, Eigen::Index{7}, Eigen::Index{256}}) {
+    const Eigen::VectorXd a = Eigen::VectorXd::Random(kGemmRows * depth);
+    const Eigen::VectorXd b = Eigen::VectorXd::Random(kGemmCols * depth);
+    Eigen::MatrixXd c1 = Eigen::MatrixXd::Random(kGemmRows + 3, kGemmCols);
+    Eigen::MatrixXd c2 = c1;
+    gemm_micro_avx2(a.data(), b.data(), depth, -0.75, c1.data(), c1.rows());
+    gemm_micro_avx512(a.data(), b.data(), depth, -0.75, c2.data(), c2.rows());
+    EXPECT_EQ(c1, c2) << "depth " << depth;  // rows beyond the tile untouched too
+  }
+}
 #endif
 
 class BlockedCholesky : public ::testing::TestWithParam<int> {};
