@@ -414,8 +414,9 @@ inline SvmTrainResult train_svm(const Eigen::Ref<const Eigen::MatrixXd>& x,
   if (detail::kernel_table_fits(l, opt)) {
     // Into the cross-validation's block when it is large enough (no frames beyond the CV's). A larger
     // table is written once and read for a fraction of a second: on this project's 2-core VM, fresh
-    // huge pages cost more to fault in (the host backs 2 MB at a time) than their TLB savings return
-    // (4800 frames: 0.45-0.58 s on huge pages, 0.32-0.40 s on 4 KB ones, docs/training.md).
+    // huge pages cost more to fault in (the kernel's zeroing of them was 7 % of posetrain's CPU time)
+    // than their TLB savings return (4800 frames: 0.45-0.58 s on huge pages, 0.32-0.40 s on 4 KB
+    // ones, docs/training.md).
     if (!detail::RbfKernelTable::holds(&table_memory, l)) {
       table_memory = detail::HugePageBuffer();  // the CV block goes first: one block at a time
       table_memory = detail::HugePageBuffer(detail::RbfKernelTable::entries(l),
