@@ -70,6 +70,7 @@ inline Eigen::VectorXd output_signal_scales(const GpModel& m) {
       (centred.cwiseProduct(m.weights).colwise().sum().transpose() / static_cast<double>(m.num_train()));
   // y_jᵀK⁻¹y_j ≥ 0 exactly; a constant output gives 0 (and rounding could give a tiny negative): floor
   // it at a tiny fraction of the mean so the factor stays positive (such an output has no error anyway).
+  if (c.size() == 0) return c;  // no outputs (and no mean of an empty vector)
   const double floor = std::max(1e-12 * c.cwiseAbs().mean(), 1e-300);
   return c.cwiseMax(floor);
 }
