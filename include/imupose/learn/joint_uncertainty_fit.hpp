@@ -68,9 +68,9 @@ inline Eigen::VectorXd output_signal_scales(const GpModel& m) {
   const Eigen::MatrixXd centred = m.chol_lower * lw;                // Y − ȳ = L Lᵀ K⁻¹(Y − ȳ)
   const Eigen::VectorXd c =
       (centred.cwiseProduct(m.weights).colwise().sum().transpose() / static_cast<double>(m.num_train()));
+  if (c.size() == 0) return c;  // no outputs (and no mean of an empty vector)
   // y_jᵀK⁻¹y_j ≥ 0 exactly; a constant output gives 0 (and rounding could give a tiny negative): floor
   // it at a tiny fraction of the mean so the factor stays positive (such an output has no error anyway).
-  if (c.size() == 0) return c;  // no outputs (and no mean of an empty vector)
   const double floor = std::max(1e-12 * c.cwiseAbs().mean(), 1e-300);
   return c.cwiseMax(floor);
 }

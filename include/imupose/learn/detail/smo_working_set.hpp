@@ -349,9 +349,11 @@ __attribute__((target("avx2"))) inline SecondChoice find_second_choice_avx2(cons
     const __m256d obj = _mm256_div_pd(_mm256_xor_pd(gd2, sign), _mm256_blendv_pd(tau, quad, positive_quad));
     const __m256d take = _mm256_and_pd(need, _mm256_cmp_pd(obj, best.value, _CMP_LE_OQ));
     smo_wss::lane_take(best, obj, index, take);
-    if (_mm256_movemask_pd(take) != 0) {
-      const __m256d halves = _mm256_min_pd(best.value, _mm256_permute2f128_pd(best.value, best.value, 1));
-      best_of_lanes = _mm256_min_pd(halves, _mm256_permute_pd(halves, 0b0101));
+    if (_mm256_movemask_pd(take) != 0) {  // rare: the lanes' final reduction, on the best so far
+      double lowest = smo_wss::kInf;
+      std::ptrdiff_t at = -1;
+      smo_wss::lane_reduce(best, true, lowest, at);
+      best_of_lanes = _mm256_set1_pd(lowest);
     }
   }
   alignas(32) double maxima[4];
@@ -542,11 +544,10 @@ __attribute__((target("avx512f,avx2"))) inline SecondChoice find_second_choice_a
     const __m512d obj = div8(flip_sign8(gd2, kAllLanes), _mm512_mask_mov_pd(tau, positive_quad, quad));
     const auto take = static_cast<__mmask8>(need & _mm512_cmp_pd_mask(obj, best.value, _CMP_LE_OQ));
     lane_take8(best, obj, index, take);
-    if (take != 0) {  // rare: a comparison loop (GCC 12 warns of _mm512_reduce_min_pd's undefined operand)
-      alignas(64) double lanes[8];
-      _mm512_store_pd(lanes, best.value);
-      double lowest = lanes[0];
-      for (const double l : lanes) lowest = l < lowest ? l : lowest;
+    if (take != 0) {  // rare: the lanes' final reduction, on the best so far
+      double lowest = kInf;
+      std::ptrdiff_t at = -1;
+      lane_reduce8(best, true, lowest, at);
       best_of_lanes = _mm512_set1_pd(lowest);
     }
   }
